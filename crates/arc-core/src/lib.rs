@@ -1,0 +1,25 @@
+//! arc-core: adaptive robust control of a payload-carrying quadrotor.
+//!
+//! Implements, and corrects, "Coping with Quadcopter Payload Variation via Adaptive Robust
+//! Control": the vehicle model, the nonlinear plant with fixed-step RK4, and (in `control`,
+//! `reference`, `sim`) the controllers and the closed loop. The project's own derivation is in
+//! docs/derivation.md.
+//!
+//! `#![no_std]` without the `std` feature, no heap, and every bit of floating-point maths
+//! through the `libm` crate (see [`math`]), so the flight build on a Cortex-A9 computes the same
+//! bits as the host.
+#![cfg_attr(not(any(feature = "std", test)), no_std)]
+#![cfg_attr(test, allow(clippy::disallowed_methods))]
+
+pub mod error;
+pub mod math;
+pub mod plant;
+pub mod state;
+pub mod vehicle;
+
+pub use error::Error;
+pub use plant::payload::Payload;
+pub use plant::rotors::Commands;
+pub use plant::{Disturbance, Plant};
+pub use state::State;
+pub use vehicle::Vehicle;

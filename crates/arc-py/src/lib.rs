@@ -1,0 +1,26 @@
+//! Python bindings of arc-core, imported as `quadarc._core`.
+//!
+//! Thin on purpose: numpy and Python objects become core types and back, core errors become
+//! Python exceptions (errors.rs, the one mapping), loops run with the GIL released. No control
+//! law, no physics, no default lives here.
+
+mod arrays;
+mod errors;
+mod plant;
+mod vehicle;
+
+use pyo3::prelude::*;
+
+#[pymodule]
+fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    let py = m.py();
+    m.add("ParameterError", py.get_type::<errors::ParameterError>())?;
+    m.add("ShapeError", py.get_type::<errors::ShapeError>())?;
+    m.add_class::<vehicle::PyVehicle>()?;
+    m.add_class::<vehicle::PyPayload>()?;
+    m.add_class::<plant::PyPlant>()?;
+    m.add_function(wrap_pyfunction!(plant::to_paper_state, m)?)?;
+    m.add_function(wrap_pyfunction!(plant::hover_command, m)?)?;
+    m.add("__version__", env!("CARGO_PKG_VERSION"))?;
+    Ok(())
+}

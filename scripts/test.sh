@@ -1,0 +1,18 @@
+#!/usr/bin/env bash
+# Every test of the project: set up, then the Rust tests (with and without std), clippy with
+# warnings as errors, and pytest. Exits non-zero on the first failure.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+bash scripts/setup.sh
+echo "== cargo test (workspace default members)"
+cargo test --quiet
+echo "== cargo test arc-core without std"
+cargo test --quiet -p arc-core --no-default-features
+echo "== cargo build arc-core without std (library alone)"
+cargo build --quiet -p arc-core --no-default-features
+echo "== clippy (all crates, all targets, warnings are errors)"
+cargo clippy --quiet --workspace --all-targets -- -D warnings
+echo "== stubtest (the .pyi stub matches the extension)"
+.venv/bin/python -m mypy.stubtest quadarc._core --ignore-missing-stub
+echo "== pytest"
+.venv/bin/python -m pytest -q
