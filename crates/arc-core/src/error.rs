@@ -78,11 +78,19 @@ impl fmt::Display for Error {
             Error::NotFinite { field, value } => write!(f, "{field} must be finite, got {value}"),
             Error::NotPositive { field, value } => write!(f, "{field} must be > 0, got {value}"),
             Error::Negative { field, value } => write!(f, "{field} must be >= 0, got {value}"),
-            Error::OutOfRange { field, value, min, max } => {
+            Error::OutOfRange {
+                field,
+                value,
+                min,
+                max,
+            } => {
                 write!(f, "{field} must lie in [{min}, {max}], got {value}")
             }
             Error::BoundsOrder { field, min, max } => {
-                write!(f, "{field}: lower bound {min} must be below upper bound {max}")
+                write!(
+                    f,
+                    "{field}: lower bound {min} must be below upper bound {max}"
+                )
             }
             Error::NotSymmetric { field } => write!(f, "{field} must be symmetric"),
             Error::NotPositiveDefinite { field } => write!(f, "{field} must be positive definite"),
@@ -90,7 +98,10 @@ impl fmt::Display for Error {
                 write!(f, "{field} holds at most {capacity} items")
             }
             Error::NotInTimeOrder { field, value } => {
-                write!(f, "{field} must be in time order; {value} comes before an earlier item")
+                write!(
+                    f,
+                    "{field} must be in time order; {value} comes before an earlier item"
+                )
             }
         }
     }

@@ -11,12 +11,18 @@
 #![cfg_attr(not(any(feature = "std", test)), no_std)]
 #![cfg_attr(test, allow(clippy::disallowed_methods))]
 
+pub mod control;
 pub mod error;
 pub mod math;
 pub mod plant;
+pub mod reference;
+pub mod sim;
 pub mod state;
 pub mod vehicle;
 
+pub use control::{
+    ArcConfig, ArcController, ArcGains, Measurement, OuterPidGains, ReferenceSample,
+};
 pub use error::Error;
 pub use plant::payload::Payload;
 pub use plant::rotors::Commands;

@@ -106,7 +106,9 @@ pub(crate) fn spd(field: &'static str, m: Matrix3<f64>) -> Result<Matrix3<f64>, 
     for v in m.iter() {
         finite(field, *v)?;
     }
-    let scale = m.iter().fold(0.0_f64, |a, v| crate::math::max(a, crate::math::abs(*v)));
+    let scale = m
+        .iter()
+        .fold(0.0_f64, |a, v| crate::math::max(a, crate::math::abs(*v)));
     let tol = 1e-12 * scale;
     if crate::math::abs(m.m12 - m.m21) > tol
         || crate::math::abs(m.m13 - m.m31) > tol
@@ -149,7 +151,10 @@ mod tests {
         let i = Vehicle::qball2().inertia();
         assert_eq!(
             Vehicle::new(-1.0, i, 12.0, 0.4, 0.2, 9.81),
-            Err(Error::NotPositive { field: "mass", value: -1.0 })
+            Err(Error::NotPositive {
+                field: "mass",
+                value: -1.0
+            })
         );
         assert!(matches!(
             Vehicle::new(1.0, i, f64::NAN, 0.4, 0.2, 9.81),
@@ -175,13 +180,19 @@ mod tests {
         bad.m22 = f64::INFINITY;
         assert!(matches!(
             Vehicle::new(1.0, bad, 12.0, 0.4, 0.2, 9.81),
-            Err(Error::NotFinite { field: "inertia", .. })
+            Err(Error::NotFinite {
+                field: "inertia",
+                ..
+            })
         ));
     }
 
     #[test]
     fn error_messages_name_field_and_value() {
-        let e = Error::NotPositive { field: "mass", value: -1.5 };
+        let e = Error::NotPositive {
+            field: "mass",
+            value: -1.5,
+        };
         let mut buf = [0u8; 64];
         let s = fmt_into(&mut buf, &e);
         assert_eq!(s, "mass must be > 0, got -1.5");
@@ -197,7 +208,10 @@ mod tests {
             fn write_str(&mut self, s: &str) -> core::fmt::Result {
                 let b = s.as_bytes();
                 let end = self.n + b.len();
-                self.buf.get_mut(self.n..end).ok_or(core::fmt::Error)?.copy_from_slice(b);
+                self.buf
+                    .get_mut(self.n..end)
+                    .ok_or(core::fmt::Error)?
+                    .copy_from_slice(b);
                 self.n = end;
                 Ok(())
             }

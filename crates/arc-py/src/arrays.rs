@@ -17,7 +17,9 @@ fn as_f64_array<'py>(obj: &Bound<'py, PyAny>, name: &str) -> PyResult<Bound<'py,
     }
     let np = obj.py().import("numpy")?;
     let arr = np.call_method1("asarray", (obj,)).map_err(|_| {
-        PyTypeError::new_err(format!("{name} must be a float64 array (or a sequence of numbers)"))
+        PyTypeError::new_err(format!(
+            "{name} must be a float64 array (or a sequence of numbers)"
+        ))
     })?;
     let kind: String = arr.getattr("dtype")?.getattr("kind")?.extract()?;
     if !matches!(kind.as_str(), "f" | "i" | "u") {
@@ -33,7 +35,14 @@ fn as_f64_array<'py>(obj: &Bound<'py, PyAny>, name: &str) -> PyResult<Bound<'py,
 fn shape_str(shape: &[usize]) -> String {
     match shape {
         [n] => format!("({n},)"),
-        _ => format!("({})", shape.iter().map(|s| s.to_string()).collect::<Vec<_>>().join(", ")),
+        _ => format!(
+            "({})",
+            shape
+                .iter()
+                .map(|s| s.to_string())
+                .collect::<Vec<_>>()
+                .join(", ")
+        ),
     }
 }
 
@@ -100,7 +109,9 @@ pub fn vector_or_rows<const C: usize>(
 pub fn matrix3(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<nalgebra::Matrix3<f64>> {
     let a = as_f64_array(obj, name)?;
     match a.shape() {
-        [3] => Ok(nalgebra::Matrix3::from_diagonal(&nalgebra::Vector3::from(vector::<3>(a.as_any(), name)?))),
+        [3] => Ok(nalgebra::Matrix3::from_diagonal(&nalgebra::Vector3::from(
+            vector::<3>(a.as_any(), name)?,
+        ))),
         [3, 3] => {
             let r = rows::<3>(a.as_any(), name)?;
             let mut m = nalgebra::Matrix3::zeros();

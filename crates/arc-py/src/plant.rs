@@ -20,7 +20,9 @@ impl PyPlant {
     #[pyo3(signature = (vehicle, substeps = 1, ground = true))]
     fn new(vehicle: &PyVehicle, substeps: i64, ground: bool) -> PyResult<Self> {
         let n = u32::try_from(substeps).map_err(|_| {
-            crate::errors::ParameterError::new_err(format!("substeps must be an integer >= 1, got {substeps}"))
+            crate::errors::ParameterError::new_err(format!(
+                "substeps must be an integer >= 1, got {substeps}"
+            ))
         })?;
         let mut p = arc_core::Plant::new(vehicle.inner, n).map_err(param)?;
         p.set_ground(ground);
@@ -29,7 +31,9 @@ impl PyPlant {
 
     #[getter]
     fn vehicle(&self) -> PyVehicle {
-        PyVehicle { inner: *self.inner.vehicle() }
+        PyVehicle {
+            inner: *self.inner.vehicle(),
+        }
     }
     #[getter]
     fn substeps(&self) -> u32 {
@@ -61,35 +65,66 @@ impl PyPlant {
 
     /// Set a constant external force (inertial, N) and torque (body, N m).
     #[pyo3(signature = (force = None, torque = None))]
-    fn set_disturbance(&mut self, force: Option<&Bound<'_, PyAny>>, torque: Option<&Bound<'_, PyAny>>) -> PyResult<()> {
-        let f = force.map(|f| vector::<3>(f, "force")).transpose()?.unwrap_or([0.0; 3]);
-        let t = torque.map(|t| vector::<3>(t, "torque")).transpose()?.unwrap_or([0.0; 3]);
+    fn set_disturbance(
+        &mut self,
+        force: Option<&Bound<'_, PyAny>>,
+        torque: Option<&Bound<'_, PyAny>>,
+    ) -> PyResult<()> {
+        let f = force
+            .map(|f| vector::<3>(f, "force"))
+            .transpose()?
+            .unwrap_or([0.0; 3]);
+        let t = torque
+            .map(|t| vector::<3>(t, "torque"))
+            .transpose()?
+            .unwrap_or([0.0; 3]);
         self.inner
-            .set_disturbance(arc_core::Disturbance { force: f.into(), torque: t.into() })
+            .set_disturbance(arc_core::Disturbance {
+                force: f.into(),
+                torque: t.into(),
+            })
             .map_err(param)
     }
 
-    fn derivative<'py>(&self, py: Python<'py>, state: &Bound<'py, PyAny>, w: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyArray1<f64>>> {
+    fn derivative<'py>(
+        &self,
+        py: Python<'py>,
+        state: &Bound<'py, PyAny>,
+        w: &Bound<'py, PyAny>,
+    ) -> PyResult<Bound<'py, PyArray1<f64>>> {
         let s = vector::<12>(state, "state")?;
         let w = vector::<4>(w, "w")?;
         let d = self.inner.derivative(&s, &w).map_err(param)?;
         Ok(PyArray1::from_slice(py, &d))
     }
 
-    fn step<'py>(&self, py: Python<'py>, state: &Bound<'py, PyAny>, w: &Bound<'py, PyAny>, dt: f64) -> PyResult<Bound<'py, PyArray1<f64>>> {
+    fn step<'py>(
+        &self,
+        py: Python<'py>,
+        state: &Bound<'py, PyAny>,
+        w: &Bound<'py, PyAny>,
+        dt: f64,
+    ) -> PyResult<Bound<'py, PyArray1<f64>>> {
         let s = vector::<12>(state, "state")?;
         let w = vector::<4>(w, "w")?;
         let s1 = self.inner.step(&s, &w, dt).map_err(param)?;
         Ok(PyArray1::from_slice(py, &s1))
     }
 
-    fn simulate<'py>(&self, py: Python<'py>, state0: &Bound<'py, PyAny>, w_sequence: &Bound<'py, PyAny>, dt: f64) -> PyResult<Bound<'py, PyArray2<f64>>> {
+    fn simulate<'py>(
+        &self,
+        py: Python<'py>,
+        state0: &Bound<'py, PyAny>,
+        w_sequence: &Bound<'py, PyAny>,
+        dt: f64,
+    ) -> PyResult<Bound<'py, PyArray2<f64>>> {
         let s0 = vector::<12>(state0, "state0")?;
         let ws = rows::<4>(w_sequence, "w_sequence")?;
         // Validate everything before the loop so that it cannot fail half-way.
         self.inner.step(&s0, &[0.0; 4], dt).map_err(param)?;
         for (k, w) in ws.iter().enumerate() {
-            arc_core::plant::rotors::clip_commands(w).map_err(|e| param_at(&format!("w_sequence[{k}]"), e))?;
+            arc_core::plant::rotors::clip_commands(w)
+                .map_err(|e| param_at(&format!("w_sequence[{k}]"), e))?;
         }
         let plant = self.inner;
         let out = py.detach(move || {
@@ -125,9 +160,15 @@ impl PyPlant {
 
 /// The paper's eq. (1) ordering with Euler-angle rates, for one state or an (n, 12) array.
 #[pyfunction]
-pub fn to_paper_state<'py>(py: Python<'py>, state: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyAny>> {
+pub fn to_paper_state<'py>(
+    py: Python<'py>,
+    state: &Bound<'py, PyAny>,
+) -> PyResult<Bound<'py, PyAny>> {
     let (rs, two_d) = vector_or_rows::<12>(state, "state")?;
-    let out: Vec<[f64; 12]> = rs.iter().map(arc_core::plant::kinematics::to_paper_state).collect();
+    let out: Vec<[f64; 12]> = rs
+        .iter()
+        .map(arc_core::plant::kinematics::to_paper_state)
+        .collect();
     if two_d {
         Ok(to_numpy_rows(py, out)?.into_any())
     } else {

@@ -17,15 +17,26 @@ pub struct PyVehicle {
 impl PyVehicle {
     #[new]
     #[pyo3(signature = (*, mass, inertia, ct, cq, arm, g = 9.81))]
-    fn new(mass: f64, inertia: &Bound<'_, PyAny>, ct: f64, cq: f64, arm: f64, g: f64) -> PyResult<Self> {
+    fn new(
+        mass: f64,
+        inertia: &Bound<'_, PyAny>,
+        ct: f64,
+        cq: f64,
+        arm: f64,
+        g: f64,
+    ) -> PyResult<Self> {
         let i = matrix3(inertia, "inertia")?;
-        Ok(Self { inner: arc_core::Vehicle::new(mass, i, ct, cq, arm, g).map_err(param)? })
+        Ok(Self {
+            inner: arc_core::Vehicle::new(mass, i, ct, cq, arm, g).map_err(param)?,
+        })
     }
 
     /// The QBall2 of the paper's Section IV.
     #[staticmethod]
     fn qball2() -> Self {
-        Self { inner: arc_core::Vehicle::qball2() }
+        Self {
+            inner: arc_core::Vehicle::qball2(),
+        }
     }
 
     /// A copy with some parameters changed (keyword arguments as in the constructor).
@@ -64,7 +75,9 @@ impl PyVehicle {
     #[getter]
     fn inertia<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
         let m = self.inner.inertia();
-        let rows: Vec<Vec<f64>> = (0..3).map(|i| (0..3).map(|j| m[(i, j)]).collect()).collect();
+        let rows: Vec<Vec<f64>> = (0..3)
+            .map(|i| (0..3).map(|j| m[(i, j)]).collect())
+            .collect();
         #[allow(clippy::expect_used)] // 3×3 rows of equal length cannot fail
         PyArray2::from_vec2(py, &rows).expect("3x3")
     }
@@ -126,7 +139,9 @@ impl PyPayload {
             Some(o) => vector::<3>(o, "offset")?,
             None => [0.0; 3],
         };
-        Ok(Self { inner: arc_core::Payload::new(mass, off).map_err(param)? })
+        Ok(Self {
+            inner: arc_core::Payload::new(mass, off).map_err(param)?,
+        })
     }
     #[getter]
     fn mass(&self) -> f64 {
@@ -138,6 +153,12 @@ impl PyPayload {
     }
     fn __repr__(&self) -> String {
         let o = self.inner.offset();
-        format!("Payload(mass={}, offset=({}, {}, {}))", self.inner.mass(), o[0], o[1], o[2])
+        format!(
+            "Payload(mass={}, offset=({}, {}, {}))",
+            self.inner.mass(),
+            o[0],
+            o[1],
+            o[2]
+        )
     }
 }

@@ -44,14 +44,20 @@ pub fn euler_rates(phi: f64, theta: f64, w: Vector3<f64>) -> Vector3<f64> {
 pub fn body_rates(phi: f64, theta: f64, e: Vector3<f64>) -> Vector3<f64> {
     let (sf, cf) = sin_cos(phi);
     let (st, ct) = sin_cos(theta);
-    Vector3::new(ct * e.x - cf * st * e.z, e.y + sf * e.z, st * e.x + cf * ct * e.z)
+    Vector3::new(
+        ct * e.x - cf * st * e.z,
+        e.y + sf * e.z,
+        st * e.x + cf * ct * e.z,
+    )
 }
 
 /// The paper's eq. (1) ordering [z, ż, y, ẏ, φ, φ̇, x, ẋ, θ, θ̇, ψ, ψ̇] (Euler-angle rates)
 /// from a plant state.
 pub fn to_paper_state(s: &State) -> [f64; 12] {
     let e = euler_rates(s[PHI], s[THETA], Vector3::new(s[P], s[Q], s[R]));
-    [s[Z], s[VZ], s[Y], s[VY], s[PHI], e.x, s[X], s[VX], s[THETA], e.y, s[PSI], e.z]
+    [
+        s[Z], s[VZ], s[Y], s[VY], s[PHI], e.x, s[X], s[VX], s[THETA], e.y, s[PSI], e.z,
+    ]
 }
 
 #[cfg(test)]
@@ -61,8 +67,28 @@ mod tests {
     #[test]
     fn rotation_is_the_product_of_elementary_rotations() {
         let (phi, theta, psi): (f64, f64, f64) = (0.3, -0.7, 2.1);
-        let rz = Matrix3::new(psi.cos(), -psi.sin(), 0.0, psi.sin(), psi.cos(), 0.0, 0.0, 0.0, 1.0);
-        let rx = Matrix3::new(1.0, 0.0, 0.0, 0.0, phi.cos(), -phi.sin(), 0.0, phi.sin(), phi.cos());
+        let rz = Matrix3::new(
+            psi.cos(),
+            -psi.sin(),
+            0.0,
+            psi.sin(),
+            psi.cos(),
+            0.0,
+            0.0,
+            0.0,
+            1.0,
+        );
+        let rx = Matrix3::new(
+            1.0,
+            0.0,
+            0.0,
+            0.0,
+            phi.cos(),
+            -phi.sin(),
+            0.0,
+            phi.sin(),
+            phi.cos(),
+        );
         let ry = Matrix3::new(
             theta.cos(),
             0.0,

@@ -48,7 +48,10 @@ impl Plant {
     /// floor at z = 0, no payload, no disturbance and healthy rotors.
     pub fn new(vehicle: Vehicle, substeps: u32) -> Result<Self, Error> {
         if substeps == 0 {
-            return Err(Error::NotPositive { field: "substeps", value: 0.0 });
+            return Err(Error::NotPositive {
+                field: "substeps",
+                value: 0.0,
+            });
         }
         let mut p = Self {
             vehicle,
@@ -72,8 +75,10 @@ impl Plant {
         };
         self.mass = self.vehicle.mass() + mp;
         self.inertia = self.vehicle.inertia() + ip;
-        self.inertia_inv =
-            self.inertia.try_inverse().ok_or(Error::NotPositiveDefinite { field: "inertia" })?;
+        self.inertia_inv = self
+            .inertia
+            .try_inverse()
+            .ok_or(Error::NotPositiveDefinite { field: "inertia" })?;
         Ok(())
     }
 
@@ -157,7 +162,12 @@ impl Plant {
         for v in e {
             finite("rotor_efficiency", v)?;
             if !(0.0..=1.0).contains(&v) {
-                return Err(Error::OutOfRange { field: "rotor_efficiency", value: v, min: 0.0, max: 1.0 });
+                return Err(Error::OutOfRange {
+                    field: "rotor_efficiency",
+                    value: v,
+                    min: 0.0,
+                    max: 1.0,
+                });
             }
         }
         self.efficiency = e;

@@ -22,7 +22,10 @@ impl Payload {
         for v in offset {
             finite("payload.offset", v)?;
         }
-        Ok(Self { mass, offset: Vector3::from(offset) })
+        Ok(Self {
+            mass,
+            offset: Vector3::from(offset),
+        })
     }
 
     /// Mass (kg).

@@ -12,7 +12,11 @@ pub fn axpy<const N: usize>(x: &[f64; N], a: f64, k: &[f64; N]) -> [f64; N] {
 
 /// One RK4 step of ẋ = f(x) over h (the input is held by the caller's closure).
 #[inline]
-pub fn rk4_step<const N: usize>(f: impl Fn(&[f64; N]) -> [f64; N], x: &[f64; N], h: f64) -> [f64; N] {
+pub fn rk4_step<const N: usize>(
+    f: impl Fn(&[f64; N]) -> [f64; N],
+    x: &[f64; N],
+    h: f64,
+) -> [f64; N] {
     let k1 = f(x);
     let k2 = f(&axpy(x, 0.5 * h, &k1));
     let k3 = f(&axpy(x, 0.5 * h, &k2));

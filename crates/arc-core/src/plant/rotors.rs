@@ -26,7 +26,10 @@ pub struct Wrench {
 pub fn clip_commands(w: &Commands) -> Result<Commands, Error> {
     for v in w {
         if !v.is_finite() {
-            return Err(Error::NotFinite { field: "w", value: *v });
+            return Err(Error::NotFinite {
+                field: "w",
+                value: *v,
+            });
         }
     }
     Ok(w.map(|v| crate::math::clamp(v, 0.0, 1.0)))
@@ -77,7 +80,10 @@ mod tests {
 
     #[test]
     fn commands_clip_and_reject_non_finite() {
-        assert_eq!(clip_commands(&[-0.5, 0.3, 1.5, 1.0]), Ok([0.0, 0.3, 1.0, 1.0]));
+        assert_eq!(
+            clip_commands(&[-0.5, 0.3, 1.5, 1.0]),
+            Ok([0.0, 0.3, 1.0, 1.0])
+        );
         assert!(matches!(
             clip_commands(&[0.0, f64::NAN, 0.0, 0.0]),
             Err(Error::NotFinite { field: "w", .. })

@@ -50,7 +50,13 @@ fn pure_yaw_torque_spins_up_at_tau_over_izz() {
     let v = QB();
     let (a2, b2) = (v.hover_w2() + 0.05, v.hover_w2() - 0.05);
     let p = Plant::new(v, 1).unwrap();
-    let s = fly(&p, airborne(), [a2.sqrt(), a2.sqrt(), b2.sqrt(), b2.sqrt()], 1e-3, 1000);
+    let s = fly(
+        &p,
+        airborne(),
+        [a2.sqrt(), a2.sqrt(), b2.sqrt(), b2.sqrt()],
+        1e-3,
+        1000,
+    );
     let r_dot = v.cq() * (2.0 * a2 - 2.0 * b2) / 0.4;
     assert!((s[R] - r_dot).abs() < 1e-12, "{}", s[R]);
     assert!((s[PSI] - 0.5 * r_dot).abs() < 1e-12);
@@ -177,16 +183,24 @@ fn linearisation_at_hover_is_the_design_model() {
         [0.0; 4],
         [0.0; 4],
         [0.0; 4],
-        [0.0, 0.0, t[1], -t[1]], // ṗ = θ2 u2, u2 = w3² − w4²
-        [t[2], -t[2], 0.0, 0.0], // q̇ = θ3 u3, u3 = w1² − w2²
+        [0.0, 0.0, t[1], -t[1]],    // ṗ = θ2 u2, u2 = w3² − w4²
+        [t[2], -t[2], 0.0, 0.0],    // q̇ = θ3 u3, u3 = w1² − w2²
         [t[3], t[3], -t[3], -t[3]], // ṙ = θ4 u4
     ];
     for i in 0..12 {
         for j in 0..12 {
-            assert!((a[i][j] - a_exp[i][j]).abs() < 1e-8, "A[{i}][{j}] = {}", a[i][j]);
+            assert!(
+                (a[i][j] - a_exp[i][j]).abs() < 1e-8,
+                "A[{i}][{j}] = {}",
+                a[i][j]
+            );
         }
         for j in 0..4 {
-            assert!((b[i][j] - b_exp[i][j]).abs() < 1e-8, "B[{i}][{j}] = {}", b[i][j]);
+            assert!(
+                (b[i][j] - b_exp[i][j]).abs() < 1e-8,
+                "B[{i}][{j}] = {}",
+                b[i][j]
+            );
         }
     }
 }
@@ -205,10 +219,18 @@ fn rk4_converges_at_fourth_order_on_the_plant() {
     let w = [0.62, 0.55, 0.7, 0.5];
     let run = |dt: f64| fly(&p, s0, w, dt, (1.0 / dt).round() as usize);
     let truth = run(1.0 / 3200.0);
-    let err = |s: State| s.iter().zip(&truth).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
+    let err = |s: State| {
+        s.iter()
+            .zip(&truth)
+            .map(|(a, b)| (a - b).abs())
+            .fold(0.0, f64::max)
+    };
     let (e1, e2) = (err(run(0.02)), err(run(0.01)));
     let ratio = e1 / e2;
-    assert!((12.0..=20.0).contains(&ratio), "ratio {ratio}, errors {e1} {e2}");
+    assert!(
+        (12.0..=20.0).contains(&ratio),
+        "ratio {ratio}, errors {e1} {e2}"
+    );
 }
 
 #[test]
@@ -218,15 +240,24 @@ fn bad_inputs_are_errors() {
         p.step(&airborne(), &[f64::NAN, 0.0, 0.0, 0.0], 1e-3),
         Err(Error::NotFinite { field: "w", .. })
     ));
-    assert!(matches!(p.step(&airborne(), &[0.5; 4], 0.0), Err(Error::NotPositive { field: "dt", .. })));
+    assert!(matches!(
+        p.step(&airborne(), &[0.5; 4], 0.0),
+        Err(Error::NotPositive { field: "dt", .. })
+    ));
     let mut s = airborne();
     s[Q] = f64::INFINITY;
-    assert!(matches!(p.step(&s, &[0.5; 4], 1e-3), Err(Error::NotFinite { field: "state", .. })));
+    assert!(matches!(
+        p.step(&s, &[0.5; 4], 1e-3),
+        Err(Error::NotFinite { field: "state", .. })
+    ));
     assert!(Plant::new(QB(), 0).is_err());
     let mut q = p;
     assert!(q.set_rotor_efficiency([1.0, 1.2, 1.0, 1.0]).is_err());
     // Commands are clipped: 1.5 acts as 1.
-    assert_eq!(p.step(&airborne(), &[1.5; 4], 1e-3), p.step(&airborne(), &[1.0; 4], 1e-3));
+    assert_eq!(
+        p.step(&airborne(), &[1.5; 4], 1e-3),
+        p.step(&airborne(), &[1.0; 4], 1e-3)
+    );
 }
 
 #[test]
