@@ -1,0 +1,547 @@
+//! The adaptive robust controller (ARC) of the paper's Section III, with its typos resolved
+//! (docs/derivation.md): four SISO backstepping channels on the design model eq. (13) —
+//! altitude, y → roll, x → pitch, yaw — each with model compensation, stabilising feedback,
+//! robust feedback h²/(4ε) and adaptation of its θ_i by discontinuous projection.
+//!
+//! Inputs: a [`Measurement`] (plant layout; Euler rates are formed inside), a
+//! [`ReferenceSample`] (values and three derivatives), dt (s). Output: rotor commands w ∈ [0, 1]⁴
+//! and an [`ArcStatus`]. No allocation, no panic, bounded time.
+//!
+//! B. Yao, "Adaptive robust control of nonlinear systems with application to control of
+//! mechanical systems", PhD thesis, UC Berkeley, 1996 (the ARC framework and the projection).
+
+use super::mixer::{mix, Mixed};
+use super::outer::{OuterInput, OuterOutput, OuterPid, OuterPidGains};
+use super::projection;
+use super::{flags, Measurement, ReferenceSample};
+use crate::error::{finite, non_negative, ordered, positive, Error};
+use crate::math::{abs, cos, wrap_angle};
+use crate::plant::rotors::Commands;
+use crate::vehicle::Vehicle;
+
+/// Smallest |cos φ| accepted: below it (within about 0.06° of ±90° roll) the Euler rates are
+/// singular and the measurement is rejected.
+pub const MIN_COS_ROLL: f64 = 1e-3;
+
+/// The inner-loop gains of Table I, by channel.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ArcGains {
+    /// Altitude: α2 = ż_d − k1 e1.
+    pub k1: f64,
+    /// Altitude: gain on e2.
+    pub k2: f64,
+    /// Altitude robust term ε1.
+    pub eps1: f64,
+    /// Altitude adaptation rate Γ1 (0 turns adaptation off).
+    pub gamma1: f64,
+    /// Roll: α6 = ẋ5d − k5 e5.
+    pub k5: f64,
+    /// Roll: gain on e6.
+    pub k6: f64,
+    /// Roll robust term ε2.
+    pub eps2: f64,
+    /// Roll adaptation rate Γ2.
+    pub gamma2: f64,
+    /// Pitch: α10 = ẋ9d − k9 e9.
+    pub k9: f64,
+    /// Pitch: gain on e10.
+    pub k10: f64,
+    /// Pitch robust term ε3.
+    pub eps3: f64,
+    /// Pitch adaptation rate Γ3.
+    pub gamma3: f64,
+    /// Yaw: α12 = ψ̇_d − k11 e11.
+    pub k11: f64,
+    /// Yaw: gain on e12.
+    pub k12: f64,
+    /// Yaw robust term ε4.
+    pub eps4: f64,
+    /// Yaw adaptation rate Γ4.
+    pub gamma4: f64,
+}
+
+impl Default for ArcGains {
+    /// Table I of the paper ("ε_{1,2}" read as ε2, ε3 and "ε_5" as ε4).
+    fn default() -> Self {
+        Self {
+            k1: 2.0,
+            k2: 2.0,
+            eps1: 12.0,
+            gamma1: 2.0,
+            k5: 3.5,
+            k6: 30.0,
+            eps2: 2.0,
+            gamma2: 500.0,
+            k9: 3.5,
+            k10: 30.0,
+            eps3: 2.0,
+            gamma3: 500.0,
+            k11: 5.0,
+            k12: 5.0,
+            eps4: 0.05,
+            gamma4: 20.0,
+        }
+    }
+}
+
+impl ArcGains {
+    /// Check every gain: k and ε finite and > 0, Γ finite and ≥ 0.
+    pub fn validate(&self) -> Result<(), Error> {
+        let g = self;
+        for (name, v) in [
+            ("k1", g.k1),
+            ("k2", g.k2),
+            ("k5", g.k5),
+            ("k6", g.k6),
+            ("k9", g.k9),
+            ("k10", g.k10),
+            ("k11", g.k11),
+            ("k12", g.k12),
+            ("eps1", g.eps1),
+            ("eps2", g.eps2),
+            ("eps3", g.eps3),
+            ("eps4", g.eps4),
+        ] {
+            positive(name, v)?;
+        }
+        for (name, v) in [
+            ("gamma1", g.gamma1),
+            ("gamma2", g.gamma2),
+            ("gamma3", g.gamma3),
+            ("gamma4", g.gamma4),
+        ] {
+            non_negative(name, v)?;
+        }
+        Ok(())
+    }
+
+    /// The adaptation rates [Γ1..Γ4].
+    pub fn gammas(&self) -> [f64; 4] {
+        [self.gamma1, self.gamma2, self.gamma3, self.gamma4]
+    }
+}
+
+/// Everything the controller is built from, besides the nominal vehicle.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ArcConfig {
+    /// Inner-loop gains.
+    pub gains: ArcGains,
+    /// Outer position loop.
+    pub outer: OuterPidGains,
+    /// Lower bounds θ_min of the parameter box.
+    pub theta_min: [f64; 4],
+    /// Upper bounds θ_max.
+    pub theta_max: [f64; 4],
+    /// Initial estimates θ̂(0), inside the box.
+    pub theta0: [f64; 4],
+    /// Gravity used by the laws (m/s²).
+    pub g: f64,
+}
+
+impl ArcConfig {
+    /// Table I gains, the outer PID of the triple-pole rule, the paper's ±20 % box around the
+    /// nominal Θ of `v` and nominal initial estimates.
+    pub fn for_vehicle(v: &Vehicle) -> Self {
+        let (theta_min, theta_max) = v.theta_bounds();
+        Self {
+            gains: ArcGains::default(),
+            outer: OuterPidGains::default_for(v.g()),
+            theta_min,
+            theta_max,
+            theta0: v.theta(),
+            g: v.g(),
+        }
+    }
+
+    /// Check gains, bounds (finite, 0 < θ_min < θ_max) and that θ̂(0) lies in the box.
+    pub fn validate(&self) -> Result<(), Error> {
+        self.gains.validate()?;
+        self.outer.validate()?;
+        positive("g", self.g)?;
+        const MIN: [&str; 4] = [
+            "theta_min[0]",
+            "theta_min[1]",
+            "theta_min[2]",
+            "theta_min[3]",
+        ];
+        const BOX: [&str; 4] = [
+            "theta_bounds[0]",
+            "theta_bounds[1]",
+            "theta_bounds[2]",
+            "theta_bounds[3]",
+        ];
+        const INIT: [&str; 4] = ["theta0[0]", "theta0[1]", "theta0[2]", "theta0[3]"];
+        for ((((lo, hi), t0), (n_min, n_box)), n_init) in self
+            .theta_min
+            .iter()
+            .zip(&self.theta_max)
+            .zip(&self.theta0)
+            .zip(MIN.iter().zip(&BOX))
+            .zip(&INIT)
+        {
+            positive(n_min, *lo)?;
+            ordered(n_box, *lo, *hi)?;
+            let t0 = finite(n_init, *t0)?;
+            if t0 < *lo || t0 > *hi {
+                return Err(Error::OutOfRange {
+                    field: n_init,
+                    value: t0,
+                    min: *lo,
+                    max: *hi,
+                });
+            }
+        }
+        Ok(())
+    }
+}
+
+/// One channel's command split into its three terms (w² units).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct ChannelTerms {
+    /// Model compensation u_a (also the regressor).
+    pub model: f64,
+    /// Stabilising feedback u_s1 = −k e / θ̂.
+    pub stabilizing: f64,
+    /// Robust feedback u_s2 = −h² e / (4 ε θ̂).
+    pub robust: f64,
+}
+
+impl ChannelTerms {
+    /// u = u_a + u_s1 + u_s2.
+    pub fn total(&self) -> f64 {
+        self.model + self.stabilizing + self.robust
+    }
+}
+
+/// The backstepping error variables (state-index names of the paper).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct ArcErrors {
+    /// z − z_d.
+    pub e1: f64,
+    /// ż − α2.
+    pub e2: f64,
+    /// φ − x5d.
+    pub e5: f64,
+    /// φ̇ − α6.
+    pub e6: f64,
+    /// θ − x9d.
+    pub e9: f64,
+    /// θ̇ − α10.
+    pub e10: f64,
+    /// wrap(ψ − ψ_d).
+    pub e11: f64,
+    /// ψ̇ − α12.
+    pub e12: f64,
+    /// Heading-frame position errors [e_xh, e_yh] of the outer loop.
+    pub position: [f64; 2],
+}
+
+/// A snapshot of the last control period.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct ArcStatus {
+    /// θ̂ after this period's update.
+    pub theta_hat: [f64; 4],
+    /// Error variables.
+    pub errors: ArcErrors,
+    /// Desired roll and pitch [x5d, x9d] (rad) from the outer loop.
+    pub desired_tilt: [f64; 2],
+    /// Their analytic rates [ẋ5d, ẋ9d] (rad/s).
+    pub desired_tilt_rate: [f64; 2],
+    /// The backstepping virtual controls [α2, α6, α10, α12].
+    pub alpha: [f64; 4],
+    /// Their analytic derivatives [α̇2, α̇6, α̇10, α̇12].
+    pub alpha_dot: [f64; 4],
+    /// Each channel's terms.
+    pub terms: [ChannelTerms; 4],
+    /// The virtual inputs asked for, u (w² units).
+    pub u: [f64; 4],
+    /// The virtual inputs realised after saturation, M0 w².
+    pub u_applied: [f64; 4],
+    /// The rotor commands sent.
+    pub w: [f64; 4],
+    /// Bits of [`super::flags`].
+    pub flags: u32,
+}
+
+impl ArcStatus {
+    /// True if the flag bit is set.
+    pub fn has(&self, flag: u32) -> bool {
+        self.flags & flag != 0
+    }
+}
+
+/// The ARC controller.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ArcController {
+    config: ArcConfig,
+    theta_hat: [f64; 4],
+    outer: OuterPid,
+    last_w: Commands,
+    status: ArcStatus,
+}
+
+/// The common ARC law of one channel (eq. 23's structure): u_a = known/θ̂, h = span |u_a|,
+/// u = u_a − (k + h²/(4ε)) e/θ̂.
+fn channel(known: f64, e: f64, k: f64, eps: f64, theta_hat: f64, span: f64) -> ChannelTerms {
+    let model = known / theta_hat;
+    let h = span * abs(model);
+    ChannelTerms {
+        model,
+        stabilizing: -k * e / theta_hat,
+        robust: -(h * h) / (4.0 * eps) * e / theta_hat,
+    }
+}
+
+impl ArcController {
+    /// A controller for the nominal vehicle with the given configuration (validated).
+    pub fn new(config: ArcConfig) -> Result<Self, Error> {
+        config.validate()?;
+        let outer = OuterPid::new(config.outer)?;
+        let mut c = Self {
+            config,
+            theta_hat: config.theta0,
+            outer,
+            last_w: [0.0; 4],
+            status: ArcStatus::default(),
+        };
+        c.reset();
+        Ok(c)
+    }
+
+    /// The default controller (Table I, nominal bounds) for `v`.
+    pub fn for_vehicle(v: &Vehicle) -> Result<Self, Error> {
+        Self::new(ArcConfig::for_vehicle(v))
+    }
+
+    /// θ̂ back to θ̂(0), integrals to zero, the held command to zero.
+    pub fn reset(&mut self) {
+        self.theta_hat = self.config.theta0;
+        self.outer.reset();
+        self.last_w = [0.0; 4];
+        self.status = ArcStatus {
+            theta_hat: self.theta_hat,
+            ..ArcStatus::default()
+        };
+    }
+
+    /// The configuration.
+    pub fn config(&self) -> &ArcConfig {
+        &self.config
+    }
+
+    /// Replace the inner-loop gains (validated; θ̂ and integrals kept).
+    pub fn set_gains(&mut self, gains: ArcGains) -> Result<(), Error> {
+        gains.validate()?;
+        self.config.gains = gains;
+        Ok(())
+    }
+
+    /// Replace the outer-loop gains (validated).
+    pub fn set_outer_gains(&mut self, outer: OuterPidGains) -> Result<(), Error> {
+        self.outer.set_gains(outer)?;
+        self.config.outer = outer;
+        Ok(())
+    }
+
+    /// Replace the parameter box and initial estimates (validated); θ̂ is reset to θ̂(0).
+    pub fn set_bounds(
+        &mut self,
+        theta_min: [f64; 4],
+        theta_max: [f64; 4],
+        theta0: [f64; 4],
+    ) -> Result<(), Error> {
+        let cfg = ArcConfig {
+            theta_min,
+            theta_max,
+            theta0,
+            ..self.config
+        };
+        cfg.validate()?;
+        self.config = cfg;
+        self.theta_hat = theta0;
+        Ok(())
+    }
+
+    /// The current estimates θ̂.
+    pub fn theta_hat(&self) -> [f64; 4] {
+        self.theta_hat
+    }
+
+    /// The status of the last period.
+    pub fn status(&self) -> &ArcStatus {
+        &self.status
+    }
+
+    /// One control period. An unusable input (non-finite measurement or reference, dt not
+    /// finite and > 0, roll at the Euler singularity) changes nothing: the previous command is
+    /// held and [`flags::INPUT_REJECTED`] is set.
+    pub fn step(&mut self, m: &Measurement, r: &ReferenceSample, dt: f64) -> Commands {
+        let usable = m.is_finite()
+            && r.is_finite()
+            && dt.is_finite()
+            && dt > 0.0
+            && abs(cos(m.euler[0])) >= MIN_COS_ROLL;
+        if !usable {
+            return self.reject();
+        }
+        let (terms, outer_out, errors, alpha, alpha_dot) = self.laws(m, r);
+        let u = [
+            terms[0].total(),
+            terms[1].total(),
+            terms[2].total(),
+            terms[3].total(),
+        ];
+        if !u.iter().all(|v| v.is_finite()) {
+            return self.reject();
+        }
+        let Mixed {
+            w,
+            u_applied,
+            flags: mix_flags,
+        } = mix(&u);
+        let mut fl = mix_flags;
+        if outer_out.tilt_limited {
+            fl |= flags::TILT_LIMITED;
+        }
+        // Adaptation after the command of this period is formed from θ̂_k.
+        let g = &self.config.gains;
+        let e_last = [errors.e2, errors.e6, errors.e10, errors.e12];
+        for (i, ((th, gamma), (e, t))) in self
+            .theta_hat
+            .iter_mut()
+            .zip(g.gammas())
+            .zip(e_last.iter().zip(&terms))
+            .enumerate()
+        {
+            let (lo, hi) = (
+                self.config.theta_min.get(i).copied().unwrap_or(*th),
+                self.config.theta_max.get(i).copied().unwrap_or(*th),
+            );
+            if gamma > 0.0 && !projection::update(th, gamma * t.model * e, dt, lo, hi) {
+                fl |= flags::ADAPTATION_REJECTED;
+            }
+            if *th <= lo || *th >= hi {
+                fl |= flags::THETA_AT_BOUND;
+            }
+        }
+        self.outer.commit(&outer_out, dt);
+        self.last_w = w;
+        self.status = ArcStatus {
+            theta_hat: self.theta_hat,
+            errors,
+            desired_tilt: [outer_out.roll.value, outer_out.pitch.value],
+            desired_tilt_rate: [outer_out.roll.rate, outer_out.pitch.rate],
+            alpha,
+            alpha_dot,
+            terms,
+            u,
+            u_applied,
+            w,
+            flags: fl,
+        };
+        w
+    }
+
+    /// The outer loop (tests set its integrals).
+    #[cfg(test)]
+    pub(crate) fn outer_mut(&mut self) -> &mut OuterPid {
+        &mut self.outer
+    }
+
+    fn reject(&mut self) -> Commands {
+        self.status.flags = flags::INPUT_REJECTED;
+        self.status.w = self.last_w;
+        self.last_w
+    }
+
+    /// The four channel laws at θ̂_k (no state change).
+    fn laws(
+        &self,
+        m: &Measurement,
+        r: &ReferenceSample,
+    ) -> (
+        [ChannelTerms; 4],
+        OuterOutput,
+        ArcErrors,
+        [f64; 4],
+        [f64; 4],
+    ) {
+        let cfg = &self.config;
+        let g = cfg.g;
+        let k = &cfg.gains;
+        let th = &self.theta_hat;
+        let span = |i: usize| {
+            let lo = cfg.theta_min.get(i).copied().unwrap_or(0.0);
+            let hi = cfg.theta_max.get(i).copied().unwrap_or(0.0);
+            abs(hi - lo)
+        };
+        let [phi, theta, psi] = m.euler;
+        let [phi_dot, theta_dot, psi_dot] = m.euler_rates();
+        let [_, _, z] = m.position;
+        let [_, _, vz] = m.velocity;
+
+        // Altitude (x1, x2).
+        let [zd, zd1, zd2, _] = r.z;
+        let e1 = z - zd;
+        let a2 = zd1 - k.k1 * e1;
+        let e2 = vz - a2;
+        let a2_dot = zd2 - k.k1 * (vz - zd1);
+        let t1 = channel(g + a2_dot, e2, k.k2, k.eps1, th[0], span(0));
+
+        // Outer loop → desired roll x5d and pitch x9d with exact derivatives.
+        let outer_out = self.outer.compute(&OuterInput {
+            position: [m.position[0], m.position[1]],
+            velocity: [m.velocity[0], m.velocity[1]],
+            euler: m.euler,
+            euler_rates: [phi_dot, theta_dot],
+            x_ref: r.x,
+            y_ref: r.y,
+            g,
+        });
+        let (rd, pd) = (outer_out.roll, outer_out.pitch);
+
+        // Roll (x5, x6).
+        let e5 = phi - rd.value;
+        let a6 = rd.rate - k.k5 * e5;
+        let e6 = phi_dot - a6;
+        let a6_dot = rd.accel - k.k5 * (phi_dot - rd.rate);
+        let t2 = channel(a6_dot, e6, k.k6, k.eps2, th[1], span(1));
+
+        // Pitch (x9, x10).
+        let e9 = theta - pd.value;
+        let a10 = pd.rate - k.k9 * e9;
+        let e10 = theta_dot - a10;
+        let a10_dot = pd.accel - k.k9 * (theta_dot - pd.rate);
+        let t3 = channel(a10_dot, e10, k.k10, k.eps3, th[2], span(2));
+
+        // Yaw (x11, x12), error wrapped to (−π, π].
+        let [_, psid1, psid2, _] = r.psi;
+        let e11 = wrap_angle(psi - r.psi[0]);
+        let a12 = psid1 - k.k11 * e11;
+        let e12 = psi_dot - a12;
+        let a12_dot = psid2 - k.k11 * (psi_dot - psid1);
+        let t4 = channel(a12_dot, e12, k.k12, k.eps4, th[3], span(3));
+
+        let errors = ArcErrors {
+            e1,
+            e2,
+            e5,
+            e6,
+            e9,
+            e10,
+            e11,
+            e12,
+            position: outer_out.error,
+        };
+        (
+            [t1, t2, t3, t4],
+            outer_out,
+            errors,
+            [a2, a6, a10, a12],
+            [a2_dot, a6_dot, a10_dot, a12_dot],
+        )
+    }
+}
+
+#[cfg(test)]
+mod tests;

@@ -1,0 +1,272 @@
+//! Unit tests of the ARC laws: hover equilibrium, bad input, projection bounds, wrapping, and
+//! the analytic α̇6, α̇10 against central differences along a design-model trajectory.
+
+use super::*;
+use crate::control::flags;
+use crate::plant::kinematics::body_rates;
+use crate::vehicle::Vehicle;
+
+fn ctrl() -> ArcController {
+    ArcController::for_vehicle(&Vehicle::qball2()).unwrap()
+}
+
+fn hover_meas(z: f64) -> Measurement {
+    Measurement {
+        position: [0.0, 0.0, z],
+        ..Measurement::default()
+    }
+}
+
+#[test]
+fn hover_on_target_commands_hover_thrust() {
+    let mut c = ctrl();
+    let w = c.step(
+        &hover_meas(1.0),
+        &ReferenceSample::hold(0.0, 0.0, 1.0, 0.0),
+        1e-3,
+    );
+    let w_hover = Vehicle::qball2().hover_w2().sqrt();
+    for wi in w {
+        assert!((wi - w_hover).abs() < 1e-12);
+    }
+    let s = c.status();
+    assert_eq!(s.flags, 0);
+    assert_eq!(s.theta_hat, Vehicle::qball2().theta());
+    // u1 = u1a = g/θ̂1 at zero error; the feedback terms vanish.
+    assert!((s.terms[0].model - 9.81 / Vehicle::qball2().theta()[0]).abs() < 1e-12);
+    assert_eq!(s.terms[0].stabilizing, 0.0);
+}
+
+#[test]
+fn non_finite_input_is_rejected_and_changes_nothing() {
+    let mut c = ctrl();
+    let r = ReferenceSample::hold(0.0, 0.0, 1.0, 0.0);
+    let w0 = c.step(&hover_meas(0.9), &r, 1e-3);
+    let before = c;
+    for bad in [f64::NAN, f64::INFINITY, f64::NEG_INFINITY] {
+        let mut m = hover_meas(0.9);
+        m.velocity[1] = bad;
+        let w = c.step(&m, &r, 1e-3);
+        assert_eq!(w, w0);
+        assert!(c.status().has(flags::INPUT_REJECTED));
+        assert_eq!(c.theta_hat(), before.theta_hat());
+        let mut rb = r;
+        rb.z[2] = bad;
+        assert_eq!(c.step(&hover_meas(0.9), &rb, 1e-3), w0);
+        assert_eq!(c.step(&hover_meas(0.9), &r, bad), w0);
+    }
+    assert_eq!(c.step(&hover_meas(0.9), &r, 0.0), w0);
+    assert_eq!(c.step(&hover_meas(0.9), &r, -1e-3), w0);
+    let mut sing = hover_meas(0.9);
+    sing.euler[0] = core::f64::consts::FRAC_PI_2;
+    assert_eq!(c.step(&sing, &r, 1e-3), w0);
+    assert_eq!(c.theta_hat(), before.theta_hat());
+}
+
+#[test]
+fn estimates_never_leave_their_box() {
+    let mut c = ctrl();
+    let (lo, hi) = Vehicle::qball2().theta_bounds();
+    let mut seed = 12345u64;
+    let mut rnd = |scale: f64| {
+        seed = seed
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        ((seed >> 11) as f64 / (1u64 << 53) as f64 - 0.5) * 2.0 * scale
+    };
+    for _ in 0..20000 {
+        let m = Measurement {
+            position: [rnd(50.0), rnd(50.0), rnd(50.0)],
+            velocity: [rnd(100.0), rnd(100.0), rnd(100.0)],
+            euler: [rnd(1.5), rnd(3.0), rnd(6.0)],
+            body_rates: [rnd(200.0), rnd(200.0), rnd(200.0)],
+        };
+        let r = ReferenceSample {
+            x: [rnd(5.0); 4],
+            y: [rnd(5.0); 4],
+            z: [rnd(5.0); 4],
+            psi: [rnd(5.0); 4],
+        };
+        let w = c.step(&m, &r, 1e-3);
+        assert!(w.iter().all(|v| (0.0..=1.0).contains(v)));
+        for ((t, l), h) in c.theta_hat().iter().zip(&lo).zip(&hi) {
+            assert!(t >= l && t <= h, "{t} outside [{l}, {h}]");
+        }
+    }
+}
+
+#[test]
+fn yaw_error_is_wrapped() {
+    let mut c = ctrl();
+    let pi = core::f64::consts::PI;
+    let mut m = hover_meas(1.0);
+    m.euler[2] = pi - 0.01;
+    c.step(&m, &ReferenceSample::hold(0.0, 0.0, 1.0, -pi + 0.01), 1e-3);
+    assert!((c.status().errors.e11 + 0.02).abs() < 1e-12);
+}
+
+#[test]
+fn invalid_configuration_names_the_field() {
+    let v = Vehicle::qball2();
+    let mut cfg = ArcConfig::for_vehicle(&v);
+    cfg.gains.gamma2 = -1.0;
+    assert!(matches!(
+        ArcController::new(cfg),
+        Err(Error::Negative {
+            field: "gamma2",
+            ..
+        })
+    ));
+    let mut cfg = ArcConfig::for_vehicle(&v);
+    cfg.gains.eps4 = f64::NAN;
+    assert!(matches!(
+        ArcController::new(cfg),
+        Err(Error::NotFinite { field: "eps4", .. })
+    ));
+    let mut cfg = ArcConfig::for_vehicle(&v);
+    cfg.theta_max[0] = cfg.theta_min[0];
+    assert!(matches!(
+        ArcController::new(cfg),
+        Err(Error::BoundsOrder {
+            field: "theta_bounds[0]",
+            ..
+        })
+    ));
+    let mut cfg = ArcConfig::for_vehicle(&v);
+    cfg.theta0[3] = 10.0;
+    assert!(matches!(
+        ArcController::new(cfg),
+        Err(Error::OutOfRange {
+            field: "theta0[3]",
+            ..
+        })
+    ));
+}
+
+/// A smooth design-model trajectory (ẋ3 = x4, ẋ4 = −g x5, ẋ5 = x6 and the x analogue, which is
+/// all α6, α10 depend on) with its integrals σ, and smooth references with three derivatives.
+struct Traj {
+    amp: [f64; 2],
+    bias: [f64; 2],
+}
+
+impl Traj {
+    const W: f64 = 1.7;
+    const G: f64 = 9.81;
+    /// (y, ẏ, φ, φ̇, σ_y) and (x, ẋ, θ, θ̇, σ_x) at t, with φ = bias + A sin ωt, and references
+    /// y_d = 0.3 sin(0.5 t), x_d = 0.2 cos(0.4 t).
+    fn at(&self, t: f64) -> ([f64; 5], [f64; 5], [f64; 4], [f64; 4]) {
+        let (w, g) = (Self::W, Self::G);
+        // Roll: φ = b + A sin ωt; ẏ = −g ∫φ = −g(b t − A cos ωt/ω); y = −g(b t²/2 − A sin ωt/ω²).
+        let (a, b) = (self.amp[0], self.bias[0]);
+        let phi = b + a * (w * t).sin();
+        let phid = a * w * (w * t).cos();
+        let vy = -g * (b * t - a * (w * t).cos() / w);
+        let y = -g * (b * t * t / 2.0 - a * (w * t).sin() / (w * w));
+        let yd = [
+            0.3 * (0.5 * t).sin(),
+            0.15 * (0.5 * t).cos(),
+            -0.075 * (0.5 * t).sin(),
+            -0.0375 * (0.5 * t).cos(),
+        ];
+        // σ_y = ∫(y − y_d) = −g(b t³/6 + A cos ωt/ω³ − A/ω³) + 0.6(cos 0.5t − 1).
+        let sy = -g * (b * t * t * t / 6.0 + a * (w * t).cos() / (w * w * w) - a / (w * w * w))
+            + 0.6 * ((0.5 * t).cos() - 1.0);
+        // Pitch: θ = b + A sin ωt; ẋ = g ∫θ; x = g(b t²/2 − A sin ωt/ω²).
+        let (a, b) = (self.amp[1], self.bias[1]);
+        let th = b + a * (w * t).sin();
+        let thd = a * w * (w * t).cos();
+        let vx = g * (b * t - a * (w * t).cos() / w);
+        let x = g * (b * t * t / 2.0 - a * (w * t).sin() / (w * w));
+        let xd = [
+            0.2 * (0.4 * t).cos(),
+            -0.08 * (0.4 * t).sin(),
+            -0.032 * (0.4 * t).cos(),
+            0.0128 * (0.4 * t).sin(),
+        ];
+        let sx = g * (b * t * t * t / 6.0 + a * (w * t).cos() / (w * w * w) - a / (w * w * w))
+            - 0.5 * (0.4 * t).sin();
+        ([y, vy, phi, phid, sy], [x, vx, th, thd, sx], yd, xd)
+    }
+}
+
+/// α6, α10 at t and their analytic derivatives, from a fresh controller with σ set.
+fn alphas(c: &ArcController, tr: &Traj, t: f64) -> ([f64; 2], [f64; 2]) {
+    let (yy, xx, yd, xd) = tr.at(t);
+    let mut c = *c;
+    c.outer_mut().set_sigma([xx[4], yy[4]]);
+    let rates = body_rates(yy[2], xx[2], nalgebra::Vector3::new(yy[3], xx[3], 0.0));
+    let m = Measurement {
+        position: [xx[0], yy[0], 1.0],
+        velocity: [xx[1], yy[1], 0.0],
+        euler: [yy[2], xx[2], 0.0],
+        body_rates: [rates.x, rates.y, rates.z],
+    };
+    let r = ReferenceSample {
+        x: xd,
+        y: yd,
+        z: [1.0, 0.0, 0.0, 0.0],
+        psi: [0.0; 4],
+    };
+    c.step(&m, &r, 1e-3);
+    let s = c.status();
+    ([s.alpha[1], s.alpha[2]], [s.alpha_dot[1], s.alpha_dot[2]])
+}
+
+fn check_second_order(tr: Traj, outer: OuterPidGains) {
+    let v = Vehicle::qball2();
+    let mut cfg = ArcConfig::for_vehicle(&v);
+    cfg.outer = outer;
+    let c = ArcController::new(cfg).unwrap();
+    for t in [0.3, 0.9, 1.4] {
+        let (_, ad) = alphas(&c, &tr, t);
+        let err = |h: f64| {
+            let (ap, _) = alphas(&c, &tr, t + h);
+            let (am, _) = alphas(&c, &tr, t - h);
+            [
+                ((ap[0] - am[0]) / (2.0 * h) - ad[0]).abs(),
+                ((ap[1] - am[1]) / (2.0 * h) - ad[1]).abs(),
+            ]
+        };
+        let (e1, e2) = (err(2e-3), err(1e-3));
+        for ch in 0..2 {
+            let ratio = e1[ch] / e2[ch];
+            assert!(
+                e2[ch] < 1e-3 * (1.0 + ad[ch].abs()),
+                "t={t} ch={ch} err {e2:?} vs {ad:?}"
+            );
+            assert!(
+                (3.2..=4.8).contains(&ratio),
+                "t={t} ch={ch}: ratio {ratio} ({e1:?} {e2:?})"
+            );
+        }
+    }
+}
+
+#[test]
+fn analytic_alpha_dot_matches_central_differences_at_second_order() {
+    // Small tilts: the linear part of the saturation.
+    check_second_order(
+        Traj {
+            amp: [0.05, -0.04],
+            bias: [0.01, 0.02],
+        },
+        OuterPidGains::default_for(9.81),
+    );
+}
+
+#[test]
+fn analytic_alpha_dot_is_exact_through_the_tilt_saturation() {
+    // Large errors: the desired tilt sits on the tanh part of the saturation. ki = 0 so the
+    // integral (frozen there by anti-windup) plays no part.
+    let mut o = OuterPidGains::default_for(9.81);
+    o.ki = 0.0;
+    o.kp = 2.0;
+    check_second_order(
+        Traj {
+            amp: [0.05, 0.04],
+            bias: [0.3, -0.3],
+        },
+        o,
+    );
+}

@@ -1,0 +1,288 @@
+//! Flight metrics, accumulated in O(1) memory while the flight runs, so that a sweep of many
+//! flights needs no logs. Python only formats them.
+//!
+//! Errors are measured against the filtered reference (what the controller is asked to track).
+//! Per event, over the window from the event to the next event (or the end of the flight):
+//! the largest drop (z_d − z) and rise (z − z_d) with their times, the time until |z − z_d|
+//! stays below `z_band` for good, the time until θ̂1 stays within `theta_band` (relative) of the
+//! plant's true cT/M for good, and the largest horizontal drift. "For good" means to the end of
+//! the window; a window that ends outside the band gives +∞ ("never").
+
+use crate::math::{abs, max, sqrt, wrap_angle};
+use crate::sim::events::MAX_EVENTS;
+use crate::sim::Sample;
+use crate::state::{PHI, PSI, THETA, X, Y, Z};
+
+/// Thresholds of the metrics.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct MetricsConfig {
+    /// Altitude band for "recovered" (m).
+    pub z_band: f64,
+    /// Relative band for "θ̂1 converged".
+    pub theta_band: f64,
+}
+
+impl Default for MetricsConfig {
+    fn default() -> Self {
+        Self {
+            z_band: 0.02,
+            theta_band: 0.02,
+        }
+    }
+}
+
+/// Metrics of the window after one event. Times are seconds after the event.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct EventMetrics {
+    /// Time of the event (s).
+    pub time: f64,
+    /// Largest z_d − z (m).
+    pub max_drop: f64,
+    /// When it happened.
+    pub t_max_drop: f64,
+    /// Largest z − z_d (m).
+    pub max_rise: f64,
+    /// When it happened.
+    pub t_max_rise: f64,
+    /// Time until |z − z_d| < z_band for good (0 if never outside; +∞ if never back).
+    pub recovery_time: f64,
+    /// Time until |θ̂1 − θ1| < theta_band·θ1 for good (+∞ if never; NaN if no estimate).
+    pub theta1_settle_time: f64,
+    /// Largest horizontal distance from the reference (m).
+    pub max_xy_drift: f64,
+    /// z − z_d at the end of the window (m).
+    pub z_error_end: f64,
+    /// Length of the window (s).
+    pub window: f64,
+}
+
+impl Default for EventMetrics {
+    fn default() -> Self {
+        Self {
+            time: f64::NAN,
+            max_drop: 0.0,
+            t_max_drop: 0.0,
+            max_rise: 0.0,
+            t_max_rise: 0.0,
+            recovery_time: 0.0,
+            theta1_settle_time: f64::NAN,
+            max_xy_drift: 0.0,
+            z_error_end: 0.0,
+            window: 0.0,
+        }
+    }
+}
+
+/// Whole-flight metrics.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Metrics {
+    /// Flown time (s).
+    pub duration: f64,
+    /// Control periods flown.
+    pub steps: u64,
+    /// RMS tracking error [x, y, z, ψ] (m, m, m, rad).
+    pub rms_error: [f64; 4],
+    /// Largest |error| [x, y, z, ψ].
+    pub max_abs_error: [f64; 4],
+    /// Error at the end [x, y, z, ψ].
+    pub final_error: [f64; 4],
+    /// Largest |z − z_d| before the first event (m).
+    pub max_abs_z_error_before_events: f64,
+    /// Time with at least one rotor at 0 or full command (s).
+    pub saturation_time: f64,
+    /// Largest tilt max(|φ|, |θ|) (rad).
+    pub max_tilt: f64,
+    /// Largest rotor command.
+    pub max_command: f64,
+    /// Periods in which the controller rejected its input.
+    pub rejected_steps: u64,
+    /// The state became non-finite or left the sane envelope and the flight was stopped.
+    pub diverged: bool,
+    /// Events that fired.
+    pub n_events: usize,
+    /// Per-event metrics (the first `n_events` are meaningful).
+    pub events: [EventMetrics; MAX_EVENTS],
+}
+
+/// The accumulator.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct MetricsAccumulator {
+    cfg: MetricsConfig,
+    dt: f64,
+    sum_sq: [f64; 4],
+    m: Metrics,
+    // Window state of the current event.
+    last_z_out: Option<f64>,
+    last_theta_out: Option<f64>,
+    z_out_now: bool,
+    theta_out_now: bool,
+    theta_known: bool,
+}
+
+impl MetricsAccumulator {
+    /// A fresh accumulator for control period dt.
+    pub fn new(cfg: MetricsConfig, dt: f64) -> Self {
+        Self {
+            cfg,
+            dt,
+            sum_sq: [0.0; 4],
+            m: Metrics {
+                duration: 0.0,
+                steps: 0,
+                rms_error: [0.0; 4],
+                max_abs_error: [0.0; 4],
+                final_error: [0.0; 4],
+                max_abs_z_error_before_events: 0.0,
+                saturation_time: 0.0,
+                max_tilt: 0.0,
+                max_command: 0.0,
+                rejected_steps: 0,
+                diverged: false,
+                n_events: 0,
+                events: [EventMetrics::default(); MAX_EVENTS],
+            },
+            last_z_out: None,
+            last_theta_out: None,
+            z_out_now: false,
+            theta_out_now: false,
+            theta_known: false,
+        }
+    }
+
+    fn close_window(&mut self, t: f64) {
+        let n = self.m.n_events;
+        if n == 0 {
+            return;
+        }
+        let (band_z_out, last_z, theta_out, last_th, known, dt) = (
+            self.z_out_now,
+            self.last_z_out,
+            self.theta_out_now,
+            self.last_theta_out,
+            self.theta_known,
+            self.dt,
+        );
+        if let Some(ev) = self.m.events.get_mut(n - 1) {
+            ev.window = t - ev.time;
+            ev.recovery_time = match (band_z_out, last_z) {
+                (true, _) => f64::INFINITY,
+                (false, Some(tl)) => tl + dt - ev.time,
+                (false, None) => 0.0,
+            };
+            ev.theta1_settle_time = if !known {
+                f64::NAN
+            } else {
+                match (theta_out, last_th) {
+                    (true, _) => f64::INFINITY,
+                    (false, Some(tl)) => tl + dt - ev.time,
+                    (false, None) => 0.0,
+                }
+            };
+        }
+    }
+
+    /// An event fired at time t.
+    pub fn event(&mut self, t: f64) {
+        self.close_window(t);
+        if self.m.n_events < MAX_EVENTS {
+            if let Some(ev) = self.m.events.get_mut(self.m.n_events) {
+                *ev = EventMetrics {
+                    time: t,
+                    ..EventMetrics::default()
+                };
+            }
+            self.m.n_events += 1;
+        }
+        self.last_z_out = None;
+        self.last_theta_out = None;
+        self.z_out_now = false;
+        self.theta_out_now = false;
+    }
+
+    /// One control instant.
+    pub fn sample(&mut self, sample: &Sample) {
+        let Sample {
+            t,
+            state: ref s,
+            reference: ref r,
+            ref w,
+            ref controller,
+            ref theta_true,
+            ..
+        } = *sample;
+        let theta1_hat = if controller.adapts {
+            Some(controller.theta_hat[0])
+        } else {
+            None
+        };
+        let theta1_true = theta_true[0];
+        let rejected = controller.flags & crate::control::flags::INPUT_REJECTED != 0;
+        let e = [
+            s[X] - r.x[0],
+            s[Y] - r.y[0],
+            s[Z] - r.z[0],
+            wrap_angle(s[PSI] - r.psi[0]),
+        ];
+        for ((sq, mx), v) in self
+            .sum_sq
+            .iter_mut()
+            .zip(self.m.max_abs_error.iter_mut())
+            .zip(e)
+        {
+            *sq += v * v;
+            *mx = max(*mx, abs(v));
+        }
+        self.m.final_error = e;
+        self.m.steps += 1;
+        let ez = e[2];
+        if self.m.n_events == 0 {
+            self.m.max_abs_z_error_before_events =
+                max(self.m.max_abs_z_error_before_events, abs(ez));
+        }
+        if w.iter().any(|v| *v <= 0.0 || *v >= 1.0) {
+            self.m.saturation_time += self.dt;
+        }
+        self.m.max_command = w.iter().fold(self.m.max_command, |a, v| max(a, *v));
+        self.m.max_tilt = max(self.m.max_tilt, max(abs(s[PHI]), abs(s[THETA])));
+        if rejected {
+            self.m.rejected_steps += 1;
+        }
+        let n = self.m.n_events;
+        if n > 0 {
+            self.z_out_now = abs(ez) >= self.cfg.z_band;
+            if self.z_out_now {
+                self.last_z_out = Some(t);
+            }
+            if let Some(th) = theta1_hat {
+                self.theta_known = true;
+                self.theta_out_now = abs(th - theta1_true) > self.cfg.theta_band * theta1_true;
+                if self.theta_out_now {
+                    self.last_theta_out = Some(t);
+                }
+            }
+            if let Some(ev) = self.m.events.get_mut(n - 1) {
+                let drop = -ez;
+                if drop > ev.max_drop {
+                    ev.max_drop = drop;
+                    ev.t_max_drop = t - ev.time;
+                }
+                if ez > ev.max_rise {
+                    ev.max_rise = ez;
+                    ev.t_max_rise = t - ev.time;
+                }
+                ev.max_xy_drift = max(ev.max_xy_drift, sqrt(e[0] * e[0] + e[1] * e[1]));
+                ev.z_error_end = ez;
+            }
+        }
+    }
+
+    /// The flight ended (or diverged) at time t.
+    pub fn finish(&mut self, t: f64, diverged: bool) -> Metrics {
+        self.close_window(t);
+        self.m.duration = t;
+        self.m.diverged = diverged;
+        let n = self.m.steps.max(1) as f64;
+        self.m.rms_error = self.sum_sq.map(|v| sqrt(v / n));
+        self.m
+    }
+}

@@ -1,0 +1,248 @@
+//! The closed loop: the controller at a fixed control rate with zero-order hold, the plant's
+//! RK4 between samples, events that change the plant unknown to the controller, metrics
+//! accumulated as the flight goes, and an observer that may log each sample.
+//!
+//! Order within one control period k (t_k = k·dt): events due at t_k fire; the controller reads
+//! the measurement and the reference sample at t_k; metrics and the observer see the sample; the
+//! plant is advanced over [t_k, t_k+1) with the commands held; the reference advances.
+
+pub mod events;
+pub mod metrics;
+
+use crate::control::{ArcController, Measurement, ReferenceSample};
+use crate::error::{positive, Error};
+use crate::plant::rotors::Commands;
+use crate::plant::Plant;
+use crate::reference::ReferenceGenerator;
+use crate::state::State;
+use events::EventList;
+use metrics::{Metrics, MetricsAccumulator, MetricsConfig};
+
+/// What the simulator needs of a controller, beyond its own step: a uniform view for logs.
+pub trait Controller {
+    /// One control period.
+    fn step(&mut self, m: &Measurement, r: &ReferenceSample, dt: f64) -> Commands;
+    /// Back to the initial state.
+    fn reset(&mut self);
+    /// A uniform snapshot of the last period for logs and metrics.
+    fn snapshot(&self) -> ControllerSnapshot;
+}
+
+/// A controller's last period, uniform across controllers.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct ControllerSnapshot {
+    /// Parameter estimates, if the controller adapts (NaN otherwise).
+    pub theta_hat: [f64; 4],
+    /// Error variables [e1, e2, e5, e6, e9, e10, e11, e12] (ARC), or the nearest equivalents.
+    pub errors: [f64; 8],
+    /// Desired roll and pitch from the outer loop (rad).
+    pub desired_tilt: [f64; 2],
+    /// Virtual inputs asked for (w² units).
+    pub u: [f64; 4],
+    /// Status flags.
+    pub flags: u32,
+    /// Whether `theta_hat` is meaningful.
+    pub adapts: bool,
+}
+
+impl Controller for ArcController {
+    fn step(&mut self, m: &Measurement, r: &ReferenceSample, dt: f64) -> Commands {
+        ArcController::step(self, m, r, dt)
+    }
+    fn reset(&mut self) {
+        ArcController::reset(self)
+    }
+    fn snapshot(&self) -> ControllerSnapshot {
+        let s = self.status();
+        let e = &s.errors;
+        ControllerSnapshot {
+            theta_hat: s.theta_hat,
+            errors: [e.e1, e.e2, e.e5, e.e6, e.e9, e.e10, e.e11, e.e12],
+            desired_tilt: s.desired_tilt,
+            u: s.u,
+            flags: s.flags,
+            adapts: true,
+        }
+    }
+}
+
+/// One logged control instant.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Sample {
+    /// Time (s).
+    pub t: f64,
+    /// Plant state at t.
+    pub state: State,
+    /// Filtered reference and derivatives at t.
+    pub reference: ReferenceSample,
+    /// Unfiltered setpoints [x, y, z, ψ] at t.
+    pub setpoint: [f64; 4],
+    /// Rotor commands held over [t, t + dt).
+    pub w: Commands,
+    /// The controller's snapshot.
+    pub controller: ControllerSnapshot,
+    /// The plant's true Θ at t.
+    pub theta_true: [f64; 4],
+    /// Payload mass carried at t (kg).
+    pub payload_mass: f64,
+}
+
+/// Receives every sample of a flight (e.g. to log it). `()` ignores them.
+pub trait Observer {
+    /// Called once per control period.
+    fn record(&mut self, sample: &Sample);
+}
+
+impl Observer for () {
+    fn record(&mut self, _sample: &Sample) {}
+}
+
+/// Largest |position| (m), |velocity| (m/s) and |body rate| (rad/s) before a flight is declared
+/// diverged and stopped.
+pub const ENVELOPE: [f64; 3] = [1e4, 1e3, 1e3];
+
+/// A flight in progress.
+#[derive(Debug, Clone)]
+pub struct Flight<C: Controller> {
+    plant: Plant,
+    controller: C,
+    reference: ReferenceGenerator,
+    events: EventList,
+    state: State,
+    dt: f64,
+    steps: u64,
+    k: u64,
+    metrics: MetricsAccumulator,
+    diverged: bool,
+}
+
+impl<C: Controller> Flight<C> {
+    /// A flight of `duration` s at control period `dt` (the reference's grid step).
+    pub fn new(
+        plant: Plant,
+        controller: C,
+        reference: ReferenceGenerator,
+        events: EventList,
+        state0: State,
+        duration: f64,
+        metrics: MetricsConfig,
+    ) -> Result<Self, Error> {
+        let dt = reference.step_size();
+        let duration = positive("duration", duration)?;
+        for v in state0 {
+            crate::error::finite("initial_state", v)?;
+        }
+        // Round so that 30 s at 1 ms is exactly 30 000 steps.
+        let steps = libm::round(duration / dt) as u64;
+        Ok(Self {
+            plant,
+            controller,
+            reference,
+            events,
+            state: state0,
+            dt,
+            steps,
+            k: 0,
+            metrics: MetricsAccumulator::new(metrics, dt),
+            diverged: false,
+        })
+    }
+
+    /// Time of the next control instant (s).
+    pub fn time(&self) -> f64 {
+        self.k as f64 * self.dt
+    }
+
+    /// The plant state now.
+    pub fn state(&self) -> &State {
+        &self.state
+    }
+
+    /// The plant as it is now.
+    pub fn plant(&self) -> &Plant {
+        &self.plant
+    }
+
+    /// The controller.
+    pub fn controller(&self) -> &C {
+        &self.controller
+    }
+
+    /// True when the flight has ended (duration reached or diverged).
+    pub fn done(&self) -> bool {
+        self.diverged || self.k >= self.steps
+    }
+
+    /// Total control periods of the flight.
+    pub fn total_steps(&self) -> u64 {
+        self.steps
+    }
+
+    /// Fly up to `n` control periods; returns how many were flown.
+    pub fn run_for<O: Observer>(&mut self, n: u64, obs: &mut O) -> u64 {
+        let mut flown = 0;
+        while flown < n && !self.done() {
+            self.period(obs);
+            flown += 1;
+        }
+        flown
+    }
+
+    /// Fly to the end and return the metrics.
+    pub fn run<O: Observer>(&mut self, obs: &mut O) -> Metrics {
+        self.run_for(u64::MAX, obs);
+        self.metrics()
+    }
+
+    /// The metrics so far (closing the open event window at the current time).
+    pub fn metrics(&self) -> Metrics {
+        let mut acc = self.metrics;
+        acc.finish(self.time(), self.diverged)
+    }
+
+    fn period<O: Observer>(&mut self, obs: &mut O) {
+        let t = self.time();
+        let tol = 1e-9 * self.dt;
+        let metrics = &mut self.metrics;
+        self.events
+            .fire_due(t, &self.state, tol, &mut self.plant, |_| metrics.event(t));
+        let r = self.reference.sample();
+        let meas = Measurement::from_state(&self.state);
+        let w = self.controller.step(&meas, &r, self.dt);
+        let snap = self.controller.snapshot();
+        let sample = Sample {
+            t,
+            state: self.state,
+            reference: r,
+            setpoint: self.reference.setpoints(),
+            w,
+            controller: snap,
+            theta_true: self.plant.theta_true(),
+            payload_mass: self.plant.payload().map(|p| p.mass()).unwrap_or(0.0),
+        };
+        self.metrics.sample(&sample);
+        obs.record(&sample);
+        match self.plant.step(&self.state, &w, self.dt) {
+            Ok(s) if within_envelope(&s) => self.state = s,
+            _ => self.diverged = true,
+        }
+        self.reference.advance();
+        self.k += 1;
+    }
+}
+
+fn within_envelope(s: &State) -> bool {
+    let ok = |xs: &[f64], lim: f64| {
+        xs.iter()
+            .all(|v| v.is_finite() && crate::math::abs(*v) <= lim)
+    };
+    ok(s.get(0..3).unwrap_or(&[]), ENVELOPE[0])
+        && ok(s.get(3..6).unwrap_or(&[]), ENVELOPE[1])
+        && ok(s.get(9..12).unwrap_or(&[]), ENVELOPE[2])
+        && s.get(6..9)
+            .map(|a| a.iter().all(|v| v.is_finite()))
+            .unwrap_or(false)
+}
+
+#[cfg(test)]
+mod tests;

@@ -1,0 +1,83 @@
+//! The paper's simulation (Section III-C) against the cross-check numbers of
+//! shared/notes/arc-derivation.md §12 and the closed-form Γ = 0 offset.
+
+use super::events::{Action, Event, EventList};
+use super::metrics::MetricsConfig;
+use super::*;
+use crate::control::ArcConfig;
+use crate::plant::payload::Payload;
+use crate::reference::{Profile, Setpoint};
+use crate::vehicle::Vehicle;
+
+fn paper_flight(gamma1: f64) -> Metrics {
+    let v = Vehicle::qball2();
+    let plant = Plant::new(v, 1).unwrap();
+    let mut cfg = ArcConfig::for_vehicle(&v);
+    cfg.gains.gamma1 = gamma1;
+    let ctrl = ArcController::new(cfg).unwrap();
+    let mut z = Profile::constant(0.0).unwrap();
+    z.push(Setpoint::Step { at: 1.0, to: 1.0 }).unwrap();
+    let c0 = Profile::constant(0.0).unwrap();
+    let reference = ReferenceGenerator::new([c0, c0, z, c0], 4.0, 1e-3).unwrap();
+    let mut events = EventList::new();
+    events
+        .push(Event::at(
+            15.0,
+            Action::Attach(Payload::new(0.4, [0.0; 3]).unwrap()),
+        ))
+        .unwrap();
+    let mut f = Flight::new(
+        plant,
+        ctrl,
+        reference,
+        events,
+        [0.0; 12],
+        30.0,
+        MetricsConfig::default(),
+    )
+    .unwrap();
+    f.run(&mut ())
+}
+
+#[test]
+fn paper_simulation_matches_the_cross_check_within_one_percent() {
+    let m = paper_flight(2.0);
+    let e = m.events[0];
+    println!("{m:#?}");
+    assert_eq!(m.n_events, 1);
+    assert!(!m.diverged);
+    let close = |got: f64, want: f64| (got - want).abs() <= 0.01 * want;
+    assert!(close(e.max_drop, 0.1462), "dip {}", e.max_drop);
+    assert!(
+        close(e.recovery_time, 2.386),
+        "recovery {}",
+        e.recovery_time
+    );
+    assert!(
+        close(e.theta1_settle_time, 1.280),
+        "theta settle {}",
+        e.theta1_settle_time
+    );
+}
+
+#[test]
+fn without_adaptation_the_offset_is_the_closed_form() {
+    // Γ1 = 0: steady state ė2 = 0 gives θ1(g − K e2)/θ̂1 = g with K = k2 + h1²/(4ε1),
+    // h1 = (θmax − θmin)·g/θ̂1, so e2 = g(1 − θ̂1/θ1)/K and e1 = e2/k1.
+    let m = paper_flight(0.0);
+    let v = Vehicle::qball2();
+    let (lo, hi) = v.theta_bounds();
+    let th_hat = v.theta()[0];
+    let th = v.ct() / (v.mass() + 0.4);
+    let h1 = (hi[0] - lo[0]) * v.g() / th_hat;
+    let k = 2.0 + h1 * h1 / (4.0 * 12.0);
+    let e1 = v.g() * (1.0 - th_hat / th) / k / 2.0;
+    println!("offset {} closed form {e1}", m.events[0].z_error_end);
+    assert!((e1 + 0.3343).abs() < 1e-4);
+    assert!(
+        (m.events[0].z_error_end - e1).abs() <= 1e-6 * e1.abs(),
+        "{} vs {e1}",
+        m.events[0].z_error_end
+    );
+    assert!(m.events[0].recovery_time.is_infinite());
+}
