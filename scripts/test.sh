@@ -10,9 +10,11 @@ echo "== cargo test arc-core without std"
 cargo test --quiet -p arc-core --no-default-features
 echo "== cargo build arc-core without std (library alone)"
 cargo build --quiet -p arc-core --no-default-features
+echo "== rustfmt"
+cargo fmt --all --check
 echo "== clippy (all crates, all targets, warnings are errors)"
 cargo clippy --quiet --workspace --all-targets -- -D warnings
 echo "== stubtest (the .pyi stub matches the extension)"
-.venv/bin/python -m mypy.stubtest quadarc._core --ignore-missing-stub
+.venv/bin/python -m mypy.stubtest quadarc._core
 echo "== pytest"
 .venv/bin/python -m pytest -q

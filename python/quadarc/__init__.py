@@ -7,12 +7,14 @@ Z-X-Y Euler angles, body rates). Rotor commands ``w`` are normalised rotor speed
 """
 
 from quadarc._core import (
+    ArcController,
     ParameterError,
     Payload,
     Plant,
     ShapeError,
     Vehicle,
     __version__,
+    arc_defaults,
     hover_command,
     to_paper_state,
 )
@@ -20,8 +22,49 @@ from quadarc._core import (
 #: Names of the plant state components, in order.
 STATE_NAMES = ("x", "y", "z", "vx", "vy", "vz", "phi", "theta", "psi", "p", "q", "r")
 
+from quadarc import scenarios  # noqa: E402
+from quadarc.result import FlightResult  # noqa: E402
+from quadarc.scenario import (  # noqa: E402
+    AltitudeAbove,
+    AltitudeBelow,
+    At,
+    AttachPayload,
+    Channel,
+    Disturb,
+    Event,
+    Ramp,
+    ReleasePayload,
+    RotorEfficiency,
+    Scenario,
+    Step,
+    Taut,
+    XAbove,
+    XBelow,
+)
+from quadarc.simulate import simulate  # noqa: E402
+
 __all__ = [
     "STATE_NAMES",
+    "AltitudeAbove",
+    "AltitudeBelow",
+    "ArcController",
+    "At",
+    "AttachPayload",
+    "Channel",
+    "Disturb",
+    "Event",
+    "FlightResult",
+    "Ramp",
+    "ReleasePayload",
+    "RotorEfficiency",
+    "Scenario",
+    "Step",
+    "Taut",
+    "XAbove",
+    "XBelow",
+    "arc_defaults",
+    "scenarios",
+    "simulate",
     "ParameterError",
     "Payload",
     "Plant",

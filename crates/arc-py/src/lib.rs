@@ -5,7 +5,9 @@
 //! law, no physics, no default lives here.
 
 mod arrays;
+mod control;
 mod errors;
+mod flight;
 mod plant;
 mod vehicle;
 
@@ -19,6 +21,9 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<vehicle::PyVehicle>()?;
     m.add_class::<vehicle::PyPayload>()?;
     m.add_class::<plant::PyPlant>()?;
+    m.add_class::<control::PyArcController>()?;
+    m.add_function(wrap_pyfunction!(control::arc_defaults, m)?)?;
+    m.add_function(wrap_pyfunction!(flight::fly, m)?)?;
     m.add_function(wrap_pyfunction!(plant::to_paper_state, m)?)?;
     m.add_function(wrap_pyfunction!(plant::hover_command, m)?)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;

@@ -1,0 +1,279 @@
+//! The ARC controller for Python, one step at a time (for users who bring their own plant),
+//! and the parsing of controller parameters shared with whole flights.
+
+use numpy::PyArray1;
+use pyo3::exceptions::PyTypeError;
+use pyo3::prelude::*;
+use pyo3::types::{PyDict, PyDictMethods};
+
+use arc_core::control::{flags, ArcConfig, ArcController, Measurement, ReferenceSample};
+
+use crate::arrays::{rows, vector};
+use crate::errors::param;
+use crate::vehicle::PyVehicle;
+
+/// The names `ArcController` and scenario files accept, and what they set.
+pub const ARC_PARAMS: [&str; 24] = [
+    "k1",
+    "k2",
+    "eps1",
+    "gamma1",
+    "k5",
+    "k6",
+    "eps2",
+    "gamma2",
+    "k9",
+    "k10",
+    "eps3",
+    "gamma3",
+    "k11",
+    "k12",
+    "eps4",
+    "gamma4",
+    "kp",
+    "ki",
+    "kd",
+    "tilt_max",
+    "integral_limit",
+    "theta_min",
+    "theta_max",
+    "theta0",
+];
+
+fn set_scalar(cfg: &mut ArcConfig, key: &str, v: f64) -> bool {
+    let g = &mut cfg.gains;
+    let o = &mut cfg.outer;
+    let slot = match key {
+        "k1" => &mut g.k1,
+        "k2" => &mut g.k2,
+        "eps1" => &mut g.eps1,
+        "gamma1" => &mut g.gamma1,
+        "k5" => &mut g.k5,
+        "k6" => &mut g.k6,
+        "eps2" => &mut g.eps2,
+        "gamma2" => &mut g.gamma2,
+        "k9" => &mut g.k9,
+        "k10" => &mut g.k10,
+        "eps3" => &mut g.eps3,
+        "gamma3" => &mut g.gamma3,
+        "k11" => &mut g.k11,
+        "k12" => &mut g.k12,
+        "eps4" => &mut g.eps4,
+        "gamma4" => &mut g.gamma4,
+        "kp" => &mut o.kp,
+        "ki" => &mut o.ki,
+        "kd" => &mut o.kd,
+        "tilt_max" => &mut o.tilt_max,
+        "integral_limit" => &mut o.integral_limit,
+        _ => return false,
+    };
+    *slot = v;
+    true
+}
+
+/// The ARC configuration for `vehicle` with `overrides` (name → value) applied and validated.
+pub fn arc_config(
+    vehicle: &arc_core::Vehicle,
+    overrides: Option<&Bound<'_, PyDict>>,
+) -> PyResult<ArcConfig> {
+    let mut cfg = ArcConfig::for_vehicle(vehicle);
+    if let Some(d) = overrides {
+        for (k, v) in d.iter() {
+            let key: String = k
+                .extract()
+                .map_err(|_| PyTypeError::new_err("controller parameter names must be strings"))?;
+            match key.as_str() {
+                "theta_min" => cfg.theta_min = vector::<4>(&v, "theta_min")?,
+                "theta_max" => cfg.theta_max = vector::<4>(&v, "theta_max")?,
+                "theta0" => cfg.theta0 = vector::<4>(&v, "theta0")?,
+                _ => {
+                    let x: f64 = v
+                        .extract()
+                        .map_err(|_| PyTypeError::new_err(format!("{key} must be a number")))?;
+                    if !set_scalar(&mut cfg, &key, x) {
+                        return Err(PyTypeError::new_err(format!(
+                            "unknown ARC parameter '{key}'; expected one of: {}",
+                            ARC_PARAMS.join(", ")
+                        )));
+                    }
+                }
+            }
+        }
+    }
+    cfg.validate().map_err(param)?;
+    Ok(cfg)
+}
+
+/// The configuration as a dict of the names in [`ARC_PARAMS`].
+pub fn config_dict<'py>(py: Python<'py>, cfg: &ArcConfig) -> PyResult<Bound<'py, PyDict>> {
+    let d = PyDict::new(py);
+    let g = &cfg.gains;
+    let o = &cfg.outer;
+    for (k, v) in [
+        ("k1", g.k1),
+        ("k2", g.k2),
+        ("eps1", g.eps1),
+        ("gamma1", g.gamma1),
+        ("k5", g.k5),
+        ("k6", g.k6),
+        ("eps2", g.eps2),
+        ("gamma2", g.gamma2),
+        ("k9", g.k9),
+        ("k10", g.k10),
+        ("eps3", g.eps3),
+        ("gamma3", g.gamma3),
+        ("k11", g.k11),
+        ("k12", g.k12),
+        ("eps4", g.eps4),
+        ("gamma4", g.gamma4),
+        ("kp", o.kp),
+        ("ki", o.ki),
+        ("kd", o.kd),
+        ("tilt_max", o.tilt_max),
+        ("integral_limit", o.integral_limit),
+    ] {
+        d.set_item(k, v)?;
+    }
+    d.set_item("theta_min", cfg.theta_min.to_vec())?;
+    d.set_item("theta_max", cfg.theta_max.to_vec())?;
+    d.set_item("theta0", cfg.theta0.to_vec())?;
+    Ok(d)
+}
+
+/// A reference sample from a (4, 4) array: rows x, y, z, ψ; columns value and three derivatives.
+pub fn reference_sample(obj: &Bound<'_, PyAny>) -> PyResult<ReferenceSample> {
+    let r = rows::<4>(obj, "reference")?;
+    match r.as_slice() {
+        [x, y, z, psi] => Ok(ReferenceSample { x: *x, y: *y, z: *z, psi: *psi }),
+        _ => Err(crate::errors::ShapeError::new_err(format!(
+            "reference must have shape (4, 4) (rows x, y, z, psi; columns value and 3 derivatives), got ({}, 4)",
+            r.len()
+        ))),
+    }
+}
+
+/// Names of the status flag bits, in bit order.
+pub const FLAG_NAMES: [(&str, u32); 8] = [
+    ("input_rejected", flags::INPUT_REJECTED),
+    ("rotor_saturated", flags::ROTOR_SATURATED),
+    ("attitude_limited", flags::ATTITUDE_LIMITED),
+    ("thrust_limited", flags::THRUST_LIMITED),
+    ("yaw_limited", flags::YAW_LIMITED),
+    ("tilt_limited", flags::TILT_LIMITED),
+    ("theta_at_bound", flags::THETA_AT_BOUND),
+    ("adaptation_rejected", flags::ADAPTATION_REJECTED),
+];
+
+/// The adaptive robust controller of the paper, one control period per call of `step`.
+#[pyclass(module = "quadarc", name = "ArcController")]
+pub struct PyArcController {
+    inner: ArcController,
+}
+
+#[pymethods]
+impl PyArcController {
+    #[new]
+    #[pyo3(signature = (vehicle = None, **params))]
+    fn new(vehicle: Option<&PyVehicle>, params: Option<&Bound<'_, PyDict>>) -> PyResult<Self> {
+        let v = vehicle
+            .map(|v| v.inner)
+            .unwrap_or_else(arc_core::Vehicle::qball2);
+        let cfg = arc_config(&v, params)?;
+        Ok(Self {
+            inner: ArcController::new(cfg).map_err(param)?,
+        })
+    }
+
+    /// One control period: state (12,) in the plant layout, reference (4, 4), dt (s) → w (4,).
+    fn step<'py>(
+        &mut self,
+        py: Python<'py>,
+        state: &Bound<'py, PyAny>,
+        reference: &Bound<'py, PyAny>,
+        dt: f64,
+    ) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        let s = vector::<12>(state, "state")?;
+        let r = reference_sample(reference)?;
+        let w = self.inner.step(&Measurement::from_state(&s), &r, dt);
+        Ok(PyArray1::from_slice(py, &w))
+    }
+
+    fn reset(&mut self) {
+        self.inner.reset();
+    }
+
+    #[getter]
+    fn theta_hat(&self) -> [f64; 4] {
+        self.inner.theta_hat()
+    }
+
+    #[getter]
+    fn config<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        config_dict(py, self.inner.config())
+    }
+
+    /// The last period: θ̂, error variables, desired tilt, α and α̇, terms, u, w and flags.
+    #[getter]
+    fn status<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let s = self.inner.status();
+        let d = PyDict::new(py);
+        d.set_item("theta_hat", s.theta_hat.to_vec())?;
+        let e = &s.errors;
+        let errs = PyDict::new(py);
+        for (k, v) in [
+            ("e1", e.e1),
+            ("e2", e.e2),
+            ("e5", e.e5),
+            ("e6", e.e6),
+            ("e9", e.e9),
+            ("e10", e.e10),
+            ("e11", e.e11),
+            ("e12", e.e12),
+        ] {
+            errs.set_item(k, v)?;
+        }
+        errs.set_item("position", e.position.to_vec())?;
+        d.set_item("errors", errs)?;
+        d.set_item("desired_tilt", s.desired_tilt.to_vec())?;
+        d.set_item("desired_tilt_rate", s.desired_tilt_rate.to_vec())?;
+        d.set_item("alpha", s.alpha.to_vec())?;
+        d.set_item("alpha_dot", s.alpha_dot.to_vec())?;
+        let terms: Vec<(f64, f64, f64)> = s
+            .terms
+            .iter()
+            .map(|t| (t.model, t.stabilizing, t.robust))
+            .collect();
+        d.set_item("terms", terms)?;
+        d.set_item("u", s.u.to_vec())?;
+        d.set_item("u_applied", s.u_applied.to_vec())?;
+        d.set_item("w", s.w.to_vec())?;
+        let fl: Vec<&str> = FLAG_NAMES
+            .iter()
+            .filter(|(_, b)| s.flags & b != 0)
+            .map(|(n, _)| *n)
+            .collect();
+        d.set_item("flags", fl)?;
+        Ok(d)
+    }
+
+    fn __repr__(&self) -> String {
+        let t = self.inner.theta_hat();
+        format!(
+            "ArcController(theta_hat=[{}, {}, {}, {}])",
+            t[0], t[1], t[2], t[3]
+        )
+    }
+}
+
+/// Default ARC parameters for `vehicle` (Table I, triple-pole outer PID, ±20 % box).
+#[pyfunction]
+#[pyo3(signature = (vehicle = None))]
+pub fn arc_defaults<'py>(
+    py: Python<'py>,
+    vehicle: Option<&PyVehicle>,
+) -> PyResult<Bound<'py, PyDict>> {
+    let v = vehicle
+        .map(|v| v.inner)
+        .unwrap_or_else(arc_core::Vehicle::qball2);
+    config_dict(py, &ArcConfig::for_vehicle(&v))
+}

@@ -1,0 +1,122 @@
+"""Figures with matplotlib, imported only when a plot is asked for (kept apart from the
+numerics so that ``import quadarc`` never needs matplotlib)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import TYPE_CHECKING, Any, Mapping
+
+import numpy as np
+
+if TYPE_CHECKING:  # pragma: no cover
+    from quadarc.result import FlightResult
+
+__all__ = ["plot_result", "paper_figure_altitude", "paper_figure_theta"]
+
+
+def _plt() -> Any:
+    try:
+        import matplotlib
+
+        matplotlib.use("Agg", force=False)
+        import matplotlib.pyplot as plt
+    except ImportError as e:  # pragma: no cover - depends on the environment
+        raise ImportError("plotting needs matplotlib: pip install 'quadarc[plot]'") from e
+    return plt
+
+
+def _event_times(r: "FlightResult") -> list[float]:
+    return [e["time"] for e in r.metrics.get("events", [])]
+
+
+def _mark_events(ax: Any, r: "FlightResult") -> None:
+    for t in _event_times(r):
+        ax.axvline(t, color="0.6", lw=0.8, ls=":", zorder=0)
+
+
+def plot_result(r: "FlightResult", kind: str = "altitude", ax: Any = None) -> Any:
+    """One quick figure of one flight."""
+    plt = _plt()
+    kinds = ("altitude", "theta", "x", "overview")
+    if kind not in kinds:
+        raise ValueError(f"kind must be one of {kinds}, got {kind!r}")
+    if kind == "overview":
+        fig, axes = plt.subplots(4, 1, figsize=(8, 9), sharex=True)
+        for a, k in zip(axes[:3], ("altitude", "x", "theta")):
+            plot_result(r, k, a)
+        axes[3].plot(r.t, r.w)
+        axes[3].set_ylabel("rotor command w (PWM)")
+        axes[3].set_xlabel("time (s)")
+        axes[3].legend([f"w{i}" for i in range(1, 5)], ncol=4, fontsize="small")
+        fig.tight_layout()
+        return fig
+    if ax is None:
+        fig, ax = plt.subplots(figsize=(8, 3.5))
+    else:
+        fig = ax.figure
+    t = r.t
+    if kind == "altitude":
+        ax.plot(t, r.series("z_ref"), "k--", lw=1, label="reference $z_d$ (filtered)")
+        ax.plot(t, r.series("z"), lw=1.5, label=f"z ({r.info.get('controller', '')})")
+        ax.set_ylabel("altitude z (m)")
+    elif kind == "x":
+        ax.plot(t, r.series("x_ref"), "k--", lw=1, label="reference $x_d$ (filtered)")
+        ax.plot(t, r.series("x"), lw=1.5, label="x")
+        ax.set_ylabel("x (m)")
+    else:
+        ax.plot(t, r.theta_true[:, 0], "k--", lw=1, label=r"true $\theta_1 = c_T/M$")
+        ax.plot(t, r.theta_hat[:, 0], lw=1.5, label=r"estimate $\hat\theta_1$")
+        ax.set_ylabel(r"$\theta_1$ (N/(kg·w²))")
+    _mark_events(ax, r)
+    ax.set_xlabel("time (s)")
+    ax.grid(alpha=0.3)
+    ax.legend(loc="best", fontsize="small")
+    return fig
+
+
+def paper_figure_altitude(results: Mapping[str, "FlightResult"], path: Path, title: str) -> Path:
+    """Fig. 4 of the paper: z and its reference, with a close-up of the payload event."""
+    plt = _plt()
+    fig, (ax, zoom) = plt.subplots(1, 2, figsize=(11, 4), gridspec_kw={"width_ratios": [2, 1]})
+    first = next(iter(results.values()))
+    for a in (ax, zoom):
+        a.plot(first.t, first.series("z_ref"), "k--", lw=1, label="reference $z_d$ (8th-order filter)")
+        for label, r in results.items():
+            a.plot(r.t, r.series("z"), lw=1.4, label=label)
+        _mark_events(a, first)
+        a.grid(alpha=0.3)
+        a.set_xlabel("time (s)")
+    ax.set_ylabel("altitude z (m)")
+    ax.set_title(title)
+    ev = _event_times(first)
+    if ev:
+        t0 = ev[0]
+        zoom.set_xlim(t0 - 1.0, t0 + 6.0)
+        z_all = np.concatenate([r.series("z")[(r.t > t0 - 1) & (r.t < t0 + 6)] for r in results.values()])
+        zoom.set_ylim(z_all.min() - 0.03, z_all.max() + 0.03)
+        zoom.set_title(f"payload attached at t = {t0:g} s")
+    ax.legend(loc="lower right", fontsize="small")
+    fig.tight_layout()
+    fig.savefig(path, dpi=130)
+    plt.close(fig)
+    return path
+
+
+def paper_figure_theta(results: Mapping[str, "FlightResult"], path: Path, title: str) -> Path:
+    """Fig. 5 of the paper: the estimate θ̂1 against the true cT/M."""
+    plt = _plt()
+    fig, ax = plt.subplots(figsize=(8, 4))
+    first = next(iter(results.values()))
+    ax.plot(first.t, first.theta_true[:, 0], "k--", lw=1, label=r"true $\theta_1 = c_T/M$")
+    for label, r in results.items():
+        ax.plot(r.t, r.theta_hat[:, 0], lw=1.4, label=rf"$\hat\theta_1$, {label}")
+    _mark_events(ax, first)
+    ax.set_xlabel("time (s)")
+    ax.set_ylabel(r"$\theta_1$ (N per kg per unit $w^2$)")
+    ax.set_title(title)
+    ax.grid(alpha=0.3)
+    ax.legend(loc="best", fontsize="small")
+    fig.tight_layout()
+    fig.savefig(path, dpi=130)
+    plt.close(fig)
+    return path

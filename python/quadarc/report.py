@@ -1,0 +1,78 @@
+"""Metrics tables: the numbers the Rust core computed, formatted as Markdown, CSV and JSON."""
+
+from __future__ import annotations
+
+import csv
+import io
+import json
+import math
+from pathlib import Path
+from typing import Any, Mapping, Sequence
+
+from quadarc.result import FlightResult, _to_json
+
+__all__ = ["metrics_rows", "to_markdown", "to_csv", "write_tables"]
+
+#: (column title, function of the metrics dict); times after the first event.
+COLUMNS: Sequence[tuple[str, Any]] = (
+    ("max dip after event (m)", lambda m: _ev(m, 0, "max_drop")),
+    ("dip at (s after)", lambda m: _ev(m, 0, "t_max_drop")),
+    ("max rise after event (m)", lambda m: _ev(m, 0, "max_rise")),
+    ("recovery to ±2 cm (s)", lambda m: _ev(m, 0, "recovery_time")),
+    ("θ̂1 within 2 % (s)", lambda m: _ev(m, 0, "theta1_settle_time")),
+    ("z error at end of window (m)", lambda m: _ev(m, 0, "z_error_end")),
+    ("max |z−z_d| before event (m)", lambda m: m["max_abs_z_error_before_events"]),
+    ("RMS z error (m)", lambda m: m["rms_error"]["z"]),
+    ("RMS x error (m)", lambda m: m["rms_error"]["x"]),
+    ("rotor saturation (s)", lambda m: m["saturation_time"]),
+    ("max rotor command", lambda m: m["max_command"]),
+)
+
+
+def _ev(m: Mapping[str, Any], i: int, key: str) -> float:
+    evs = m.get("events", [])
+    return evs[i][key] if i < len(evs) else math.nan
+
+
+def _fmt(v: Any) -> str:
+    if isinstance(v, float):
+        if math.isinf(v):
+            return "never"
+        if math.isnan(v):
+            return "–"
+        if v != 0 and (abs(v) < 1e-3 or abs(v) >= 1e4):
+            return f"{v:.3e}"
+        return f"{v:.4f}"
+    return str(v)
+
+
+def metrics_rows(results: Mapping[str, FlightResult]) -> list[list[Any]]:
+    """One row per flight: label, then each column's value."""
+    return [[label] + [f(r.metrics) for _, f in COLUMNS] for label, r in results.items()]
+
+
+def to_markdown(results: Mapping[str, FlightResult]) -> str:
+    head = ["flight"] + [c for c, _ in COLUMNS]
+    lines = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
+    for row in metrics_rows(results):
+        lines.append("| " + " | ".join(_fmt(v) for v in row) + " |")
+    return "\n".join(lines) + "\n"
+
+
+def to_csv(results: Mapping[str, FlightResult]) -> str:
+    buf = io.StringIO()
+    w = csv.writer(buf)
+    w.writerow(["flight"] + [c for c, _ in COLUMNS])
+    for row in metrics_rows(results):
+        w.writerow(row)
+    return buf.getvalue()
+
+
+def write_tables(results: Mapping[str, FlightResult], stem: Path) -> list[Path]:
+    """Write stem.md, stem.csv and stem.json (the full metrics of every flight)."""
+    stem.parent.mkdir(parents=True, exist_ok=True)
+    md, cs, js = stem.with_suffix(".md"), stem.with_suffix(".csv"), stem.with_suffix(".json")
+    md.write_text(to_markdown(results))
+    cs.write_text(to_csv(results))
+    js.write_text(json.dumps({k: _to_json(r.metrics) for k, r in results.items()}, indent=2, sort_keys=True))
+    return [md, cs, js]
