@@ -8,8 +8,12 @@
 //! `#![no_std]` without the `std` feature, no heap, and every bit of floating-point maths
 //! through the `libm` crate (see [`math`]), so the flight build on a Cortex-A9 computes the same
 //! bits as the host.
-#![cfg_attr(not(any(feature = "std", test)), no_std)]
+#![cfg_attr(not(feature = "std"), no_std)]
 #![cfg_attr(test, allow(clippy::disallowed_methods))]
+
+// Tests may use std; the library itself stays no_std without the feature.
+#[cfg(all(test, not(feature = "std")))]
+extern crate std;
 
 pub mod control;
 pub mod error;

@@ -43,7 +43,6 @@ fn paper_flight(gamma1: f64) -> Metrics {
 fn paper_simulation_matches_the_cross_check_within_one_percent() {
     let m = paper_flight(2.0);
     let e = m.events[0];
-    println!("{m:#?}");
     assert_eq!(m.n_events, 1);
     assert!(!m.diverged);
     let close = |got: f64, want: f64| (got - want).abs() <= 0.01 * want;
@@ -72,7 +71,6 @@ fn without_adaptation_the_offset_is_the_closed_form() {
     let h1 = (hi[0] - lo[0]) * v.g() / th_hat;
     let k = 2.0 + h1 * h1 / (4.0 * 12.0);
     let e1 = v.g() * (1.0 - th_hat / th) / k / 2.0;
-    println!("offset {} closed form {e1}", m.events[0].z_error_end);
     assert!((e1 + 0.3343).abs() < 1e-4);
     assert!(
         (m.events[0].z_error_end - e1).abs() <= 1e-6 * e1.abs(),

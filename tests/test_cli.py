@@ -1,0 +1,44 @@
+"""The quadarc command line: reproduce writes what it says, bad arguments exit non-zero."""
+
+import json
+import subprocess
+import sys
+
+import pytest
+
+from quadarc import cli
+
+
+def run(*args):
+    return subprocess.run([sys.executable, "-m", "quadarc.cli", *args], capture_output=True, text=True)
+
+
+def test_list_names_the_builtin_scenarios():
+    p = run("list")
+    assert p.returncode == 0
+    assert "paper-simulation" in p.stdout
+
+
+def test_reproduce_writes_figures_and_tables(tmp_path):
+    assert cli.main(["reproduce", "--out", str(tmp_path)]) == 0
+    for name in ["fig4_paper_simulation_altitude.png", "fig5_paper_simulation_theta1.png",
+                 "paper_simulation_metrics.md", "paper_simulation_metrics.csv", "paper_simulation_metrics.json"]:
+        assert (tmp_path / name).stat().st_size > 0, name
+    table = json.loads((tmp_path / "paper_simulation_metrics.json").read_text())
+    arc = table["ARC (Table I)"]["events"][0]
+    assert arc["max_drop"] == pytest.approx(0.1462, rel=0.01)
+    assert (tmp_path / "fig4_paper_simulation_altitude.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+def test_run_a_scenario_with_a_payload(tmp_path):
+    assert cli.main(["run", "paper-simulation", "--payload", "0.2", "--out", str(tmp_path)]) == 0
+    meta = json.loads((tmp_path / "paper-simulation.json").read_text())
+    assert meta["metrics"]["events"][0]["max_drop"] < 0.1462
+
+
+@pytest.mark.parametrize("args", [["run", "no-such-scenario"], ["run", "paper-simulation", "--payload", "-1"],
+                                  ["frobnicate"], []])
+def test_bad_arguments_exit_non_zero_with_a_message(args, tmp_path):
+    p = run(*args, *(["--out", str(tmp_path)] if args and args[0] == "run" else []))
+    assert p.returncode != 0
+    assert "error" in p.stderr.lower() or "usage" in p.stderr.lower()
