@@ -126,3 +126,12 @@ def test_save_and_load_round_trip(arc, tmp_path):
     assert back.metrics == arc.metrics
     np.testing.assert_array_equal(back.state, arc.state)
     assert back.name == "paper-simulation"
+
+
+def test_pid_baseline_matches_its_cross_check():
+    # arc-derivation.md §12: cascaded PID, altitude poles at (−2)³: dip 0.1580 m, 3.085 s.
+    r = quadarc.simulate(scenarios.get("paper-simulation").replace(controller="pid"), log=False)
+    ev = r.metrics["events"][0]
+    assert ev["max_drop"] == pytest.approx(0.1580, rel=0.01)
+    assert ev["recovery_time"] == pytest.approx(3.085, rel=0.01)
+    assert math.isnan(ev["theta1_settle_time"])

@@ -16,6 +16,7 @@ from quadarc._core import (
     __version__,
     arc_defaults,
     hover_command,
+    pid_defaults,
     to_paper_state,
 )
 
@@ -63,6 +64,7 @@ __all__ = [
     "XAbove",
     "XBelow",
     "arc_defaults",
+    "pid_defaults",
     "scenarios",
     "simulate",
     "ParameterError",

@@ -18,6 +18,7 @@ __all__ = [
     "arc_defaults",
     "fly",
     "hover_command",
+    "pid_defaults",
     "to_paper_state",
 ]
 
@@ -106,4 +107,5 @@ class ArcController:
     def status(self) -> dict[str, object]: ...
 
 def arc_defaults(vehicle: Vehicle | None = None) -> dict[str, object]: ...
+def pid_defaults(vehicle: Vehicle | None = None) -> dict[str, object]: ...
 def fly(spec: dict[str, object], log: bool = True) -> dict[str, object]: ...

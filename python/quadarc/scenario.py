@@ -190,7 +190,7 @@ class Event:
         return {"trigger": self.trigger._spec(), "action": self.action._spec(), "not_before": float(self.not_before)}
 
 
-CONTROLLERS = ("arc",)
+CONTROLLERS = ("arc", "pid")
 
 
 @dataclass(frozen=True)

@@ -6,7 +6,7 @@ use pyo3::exceptions::PyTypeError;
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyDictMethods};
 
-use arc_core::control::{flags, ArcConfig, ArcController, Measurement, ReferenceSample};
+use arc_core::control::{flags, ArcConfig, ArcController, Measurement, PidConfig, ReferenceSample};
 
 use crate::arrays::{rows, vector};
 use crate::errors::param;
@@ -102,6 +102,102 @@ pub fn arc_config(
     }
     cfg.validate().map_err(param)?;
     Ok(cfg)
+}
+
+/// The names the PID baseline accepts.
+pub const PID_PARAMS: [&str; 15] = [
+    "kpz",
+    "kiz",
+    "kdz",
+    "z_integral_limit",
+    "kpa",
+    "kia",
+    "kda",
+    "att_integral_limit",
+    "kpy",
+    "kdy",
+    "kp",
+    "ki",
+    "kd",
+    "tilt_max",
+    "integral_limit",
+];
+
+fn pid_slot<'a>(cfg: &'a mut PidConfig, key: &str) -> Option<&'a mut f64> {
+    let g = &mut cfg.gains;
+    let o = &mut cfg.outer;
+    Some(match key {
+        "kpz" => &mut g.kpz,
+        "kiz" => &mut g.kiz,
+        "kdz" => &mut g.kdz,
+        "z_integral_limit" => &mut g.z_integral_limit,
+        "kpa" => &mut g.kpa,
+        "kia" => &mut g.kia,
+        "kda" => &mut g.kda,
+        "att_integral_limit" => &mut g.att_integral_limit,
+        "kpy" => &mut g.kpy,
+        "kdy" => &mut g.kdy,
+        "kp" => &mut o.kp,
+        "ki" => &mut o.ki,
+        "kd" => &mut o.kd,
+        "tilt_max" => &mut o.tilt_max,
+        "integral_limit" => &mut o.integral_limit,
+        _ => return None,
+    })
+}
+
+/// The PID configuration for `vehicle` with `overrides` applied and validated.
+pub fn pid_config(
+    vehicle: &arc_core::Vehicle,
+    overrides: Option<&Bound<'_, PyDict>>,
+) -> PyResult<PidConfig> {
+    let mut cfg = PidConfig::for_vehicle(vehicle);
+    if let Some(d) = overrides {
+        for (k, v) in d.iter() {
+            let key: String = k
+                .extract()
+                .map_err(|_| PyTypeError::new_err("controller parameter names must be strings"))?;
+            let x: f64 = v
+                .extract()
+                .map_err(|_| PyTypeError::new_err(format!("{key} must be a number")))?;
+            match pid_slot(&mut cfg, &key) {
+                Some(slot) => *slot = x,
+                None => {
+                    return Err(PyTypeError::new_err(format!(
+                        "unknown PID parameter '{key}'; expected one of: {}",
+                        PID_PARAMS.join(", ")
+                    )))
+                }
+            }
+        }
+    }
+    cfg.validate().map_err(param)?;
+    Ok(cfg)
+}
+
+/// The PID configuration as a dict.
+pub fn pid_config_dict<'py>(py: Python<'py>, cfg: &PidConfig) -> PyResult<Bound<'py, PyDict>> {
+    let d = PyDict::new(py);
+    let mut c = *cfg;
+    for k in PID_PARAMS {
+        if let Some(v) = pid_slot(&mut c, k) {
+            d.set_item(k, *v)?;
+        }
+    }
+    Ok(d)
+}
+
+/// Default parameters of the cascaded PID baseline for `vehicle`.
+#[pyfunction]
+#[pyo3(signature = (vehicle = None))]
+pub fn pid_defaults<'py>(
+    py: Python<'py>,
+    vehicle: Option<&PyVehicle>,
+) -> PyResult<Bound<'py, PyDict>> {
+    let v = vehicle
+        .map(|v| v.inner)
+        .unwrap_or_else(arc_core::Vehicle::qball2);
+    pid_config_dict(py, &PidConfig::for_vehicle(&v))
 }
 
 /// The configuration as a dict of the names in [`ARC_PARAMS`].

@@ -8,15 +8,15 @@ use pyo3::exceptions::PyTypeError;
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyDictMethods, PyList};
 
-use arc_core::control::ArcController;
+use arc_core::control::{ArcController, PidController};
 use arc_core::reference::{Profile, ReferenceGenerator, Setpoint};
 use arc_core::sim::events::{Action, Event, EventList, Trigger};
 use arc_core::sim::metrics::{EventMetrics, Metrics, MetricsConfig};
-use arc_core::sim::{Flight, Observer, Sample};
+use arc_core::sim::{AnyController, Flight, Observer, Sample};
 use arc_core::{Disturbance, Payload, Plant};
 
 use crate::arrays::vector;
-use crate::control::arc_config;
+use crate::control::{arc_config, pid_config};
 use crate::errors::{param, param_at, ParameterError};
 use crate::vehicle::PyVehicle;
 
@@ -131,7 +131,7 @@ fn action(obj: &Bound<'_, PyAny>) -> PyResult<Action> {
 
 /// Everything a flight needs, parsed and validated.
 pub struct FlightSpec {
-    pub flight: Flight<ArcController>,
+    pub flight: Flight<AnyController>,
     pub record_every: usize,
 }
 
@@ -197,11 +197,6 @@ pub fn parse_spec(spec: &Bound<'_, PyDict>) -> PyResult<FlightSpec> {
         .map_err(|_| PyTypeError::new_err("controller must be a dict"))?;
     unknown_keys(ctrl, &["kind", "params"], "controller")?;
     let kind: String = req(ctrl, "kind", "controller")?.extract()?;
-    if kind != "arc" {
-        return Err(ParameterError::new_err(format!(
-            "unknown controller '{kind}'; expected 'arc'"
-        )));
-    }
     let params = match ctrl.get_item("params")? {
         Some(p) => Some(
             p.cast_into::<PyDict>()
@@ -209,8 +204,19 @@ pub fn parse_spec(spec: &Bound<'_, PyDict>) -> PyResult<FlightSpec> {
         ),
         None => None,
     };
-    let cfg = arc_config(&v, params.as_ref())?;
-    let controller = ArcController::new(cfg).map_err(param)?;
+    let controller = match kind.as_str() {
+        "arc" => {
+            AnyController::Arc(ArcController::new(arc_config(&v, params.as_ref())?).map_err(param)?)
+        }
+        "pid" => {
+            AnyController::Pid(PidController::new(pid_config(&v, params.as_ref())?).map_err(param)?)
+        }
+        other => {
+            return Err(ParameterError::new_err(format!(
+                "unknown controller '{other}'; expected 'arc' or 'pid'"
+            )))
+        }
+    };
     let mut mc = MetricsConfig::default();
     if let Some(m) = spec.get_item("metrics")? {
         let m = m

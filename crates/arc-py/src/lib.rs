@@ -23,6 +23,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<plant::PyPlant>()?;
     m.add_class::<control::PyArcController>()?;
     m.add_function(wrap_pyfunction!(control::arc_defaults, m)?)?;
+    m.add_function(wrap_pyfunction!(control::pid_defaults, m)?)?;
     m.add_function(wrap_pyfunction!(flight::fly, m)?)?;
     m.add_function(wrap_pyfunction!(plant::to_paper_state, m)?)?;
     m.add_function(wrap_pyfunction!(plant::hover_command, m)?)?;

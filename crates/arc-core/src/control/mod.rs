@@ -7,6 +7,7 @@
 pub mod arc;
 pub mod mixer;
 pub mod outer;
+pub mod pid;
 pub mod projection;
 
 use crate::plant::kinematics::euler_rates;
@@ -14,6 +15,7 @@ pub use crate::reference::ReferenceSample;
 use crate::state::State;
 pub use arc::{ArcConfig, ArcController, ArcGains, ArcStatus};
 pub use outer::OuterPidGains;
+pub use pid::{PidConfig, PidController, PidGains};
 
 /// What a controller reads each period, in the plant's layout: position and velocity in the
 /// inertial frame (m, m/s), Z-X-Y Euler angles (rad), body rates (rad/s).

@@ -9,7 +9,7 @@
 pub mod events;
 pub mod metrics;
 
-use crate::control::{ArcController, Measurement, ReferenceSample};
+use crate::control::{ArcController, Measurement, PidController, ReferenceSample};
 use crate::error::{positive, Error};
 use crate::plant::rotors::Commands;
 use crate::plant::Plant;
@@ -62,6 +62,56 @@ impl Controller for ArcController {
             u: s.u,
             flags: s.flags,
             adapts: true,
+        }
+    }
+}
+
+impl Controller for PidController {
+    fn step(&mut self, m: &Measurement, r: &ReferenceSample, dt: f64) -> Commands {
+        PidController::step(self, m, r, dt)
+    }
+    fn reset(&mut self) {
+        PidController::reset(self)
+    }
+    fn snapshot(&self) -> ControllerSnapshot {
+        let s = self.status();
+        ControllerSnapshot {
+            theta_hat: [f64::NAN; 4],
+            errors: s.errors,
+            desired_tilt: s.desired_tilt,
+            u: s.u,
+            flags: s.flags,
+            adapts: false,
+        }
+    }
+}
+
+/// Either controller, so that a scenario swaps them by name.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum AnyController {
+    /// The adaptive robust controller.
+    Arc(ArcController),
+    /// The cascaded PID baseline.
+    Pid(PidController),
+}
+
+impl Controller for AnyController {
+    fn step(&mut self, m: &Measurement, r: &ReferenceSample, dt: f64) -> Commands {
+        match self {
+            AnyController::Arc(c) => c.step(m, r, dt),
+            AnyController::Pid(c) => c.step(m, r, dt),
+        }
+    }
+    fn reset(&mut self) {
+        match self {
+            AnyController::Arc(c) => c.reset(),
+            AnyController::Pid(c) => c.reset(),
+        }
+    }
+    fn snapshot(&self) -> ControllerSnapshot {
+        match self {
+            AnyController::Arc(c) => Controller::snapshot(c),
+            AnyController::Pid(c) => Controller::snapshot(c),
         }
     }
 }

@@ -11,10 +11,14 @@ use crate::vehicle::Vehicle;
 
 fn paper_flight(gamma1: f64) -> Metrics {
     let v = Vehicle::qball2();
-    let plant = Plant::new(v, 1).unwrap();
     let mut cfg = ArcConfig::for_vehicle(&v);
     cfg.gains.gamma1 = gamma1;
-    let ctrl = ArcController::new(cfg).unwrap();
+    paper_flight_with(ArcController::new(cfg).unwrap())
+}
+
+fn paper_flight_with<C: Controller>(ctrl: C) -> Metrics {
+    let v = Vehicle::qball2();
+    let plant = Plant::new(v, 1).unwrap();
     let mut z = Profile::constant(0.0).unwrap();
     z.push(Setpoint::Step { at: 1.0, to: 1.0 }).unwrap();
     let c0 = Profile::constant(0.0).unwrap();
@@ -78,4 +82,24 @@ fn without_adaptation_the_offset_is_the_closed_form() {
         m.events[0].z_error_end
     );
     assert!(m.events[0].recovery_time.is_infinite());
+}
+
+#[test]
+fn pid_baseline_on_the_paper_simulation_matches_the_cross_check() {
+    // arc-derivation.md §12: the cascaded PID with altitude poles at (−2)³ dips 0.1580 m and is
+    // back within 2 cm after 3.085 s.
+    let c = crate::control::PidController::for_vehicle(&Vehicle::qball2()).unwrap();
+    let m = paper_flight_with(c);
+    let e = m.events[0];
+    assert!(
+        (e.max_drop - 0.1580).abs() <= 0.01 * 0.1580,
+        "dip {}",
+        e.max_drop
+    );
+    assert!(
+        (e.recovery_time - 3.085).abs() <= 0.01 * 3.085,
+        "recovery {}",
+        e.recovery_time
+    );
+    assert!(e.theta1_settle_time.is_nan());
 }

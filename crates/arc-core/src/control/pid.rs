@@ -1,0 +1,303 @@
+//! The cascaded PID baseline, standing for the vendor's fixed-gain controller of the paper's
+//! Section IV: the same outer position PID as ARC → attitude PID → rotor commands, with gravity
+//! feed-forward at the nominal mass, clamped integrators (anti-windup) and the derivative taken
+//! on the measured rates (never a numerical derivative of the error).
+//!
+//! Altitude: a_z = z̈_d − kpz e_z − kiz ∫e_z − kdz (ż − ż_d), u1 = (g + a_z)/θ1,nom.
+//! Roll (pitch alike): φ̈_c = kpa (φ_d − φ) + kia ∫(φ_d − φ) − kda φ̇, u2 = φ̈_c/θ2,nom.
+//! Yaw: ψ̈_c = ψ̈_d + kpy wrap(ψ_d − ψ) + kdy (ψ̇_d − ψ̇), u4 = ψ̈_c/θ4,nom.
+//! The outer loop's desired tilt is used without its derivatives.
+
+use super::mixer::{mix, Mixed};
+use super::outer::{OuterInput, OuterPid, OuterPidGains};
+use super::{flags, Measurement, ReferenceSample};
+use crate::error::{non_negative, positive, Error};
+use crate::math::{abs, clamp, cos, wrap_angle};
+use crate::plant::rotors::Commands;
+use crate::vehicle::Vehicle;
+
+/// Gains of the cascade's inner loops.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PidGains {
+    /// Altitude proportional gain (1/s²).
+    pub kpz: f64,
+    /// Altitude integral gain (1/s³).
+    pub kiz: f64,
+    /// Altitude derivative gain (1/s).
+    pub kdz: f64,
+    /// Largest |kiz ∫e_z| (m/s²).
+    pub z_integral_limit: f64,
+    /// Roll/pitch proportional gain (1/s²).
+    pub kpa: f64,
+    /// Roll/pitch integral gain (1/s³).
+    pub kia: f64,
+    /// Roll/pitch derivative gain on the measured rate (1/s).
+    pub kda: f64,
+    /// Largest |kia ∫e| (rad/s²).
+    pub att_integral_limit: f64,
+    /// Yaw proportional gain (1/s²).
+    pub kpy: f64,
+    /// Yaw derivative gain (1/s).
+    pub kdy: f64,
+}
+
+impl Default for PidGains {
+    /// Altitude poles at (−2)³ (about the bandwidth of ARC's altitude loop): kpz = 12, kiz = 8,
+    /// kdz = 6; attitude 100, 20, 20; yaw PD 25, 10 (shared/notes/arc-derivation.md §10).
+    fn default() -> Self {
+        Self {
+            kpz: 12.0,
+            kiz: 8.0,
+            kdz: 6.0,
+            z_integral_limit: 5.0,
+            kpa: 100.0,
+            kia: 20.0,
+            kda: 20.0,
+            att_integral_limit: 20.0,
+            kpy: 25.0,
+            kdy: 10.0,
+        }
+    }
+}
+
+impl PidGains {
+    /// Check every gain: proportional and derivative gains > 0, the rest ≥ 0, all finite.
+    pub fn validate(&self) -> Result<(), Error> {
+        for (n, v) in [
+            ("kpz", self.kpz),
+            ("kdz", self.kdz),
+            ("kpa", self.kpa),
+            ("kda", self.kda),
+            ("kpy", self.kpy),
+            ("kdy", self.kdy),
+        ] {
+            positive(n, v)?;
+        }
+        for (n, v) in [
+            ("kiz", self.kiz),
+            ("kia", self.kia),
+            ("z_integral_limit", self.z_integral_limit),
+            ("att_integral_limit", self.att_integral_limit),
+        ] {
+            non_negative(n, v)?;
+        }
+        Ok(())
+    }
+}
+
+/// Configuration of the cascade.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PidConfig {
+    /// Inner gains.
+    pub gains: PidGains,
+    /// The outer position loop (shared design with ARC).
+    pub outer: OuterPidGains,
+    /// Nominal Θ used for the feed-forward and to scale the commands.
+    pub theta_nominal: [f64; 4],
+    /// Gravity (m/s²).
+    pub g: f64,
+}
+
+impl PidConfig {
+    /// Defaults for the nominal vehicle `v`.
+    pub fn for_vehicle(v: &Vehicle) -> Self {
+        Self {
+            gains: PidGains::default(),
+            outer: OuterPidGains::default_for(v.g()),
+            theta_nominal: v.theta(),
+            g: v.g(),
+        }
+    }
+
+    /// Validate every field.
+    pub fn validate(&self) -> Result<(), Error> {
+        self.gains.validate()?;
+        self.outer.validate()?;
+        positive("g", self.g)?;
+        for v in self.theta_nominal {
+            positive("theta_nominal", v)?;
+        }
+        Ok(())
+    }
+}
+
+/// A snapshot of the last period.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct PidStatus {
+    /// Errors [e_z, ż − ż_d, φ_d − φ, φ̇, θ_d − θ, θ̇, wrap(ψ_d − ψ), ψ̇_d − ψ̇].
+    pub errors: [f64; 8],
+    /// Desired roll and pitch from the outer loop.
+    pub desired_tilt: [f64; 2],
+    /// Virtual inputs asked for.
+    pub u: [f64; 4],
+    /// Virtual inputs realised.
+    pub u_applied: [f64; 4],
+    /// Commands sent.
+    pub w: [f64; 4],
+    /// Flags (see [`super::flags`]).
+    pub flags: u32,
+}
+
+/// The cascaded PID controller.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PidController {
+    config: PidConfig,
+    outer: OuterPid,
+    /// ∫e_z, ∫(φ_d − φ), ∫(θ_d − θ).
+    integrals: [f64; 3],
+    last_w: Commands,
+    status: PidStatus,
+}
+
+impl PidController {
+    /// A controller with a validated configuration.
+    pub fn new(config: PidConfig) -> Result<Self, Error> {
+        config.validate()?;
+        Ok(Self {
+            config,
+            outer: OuterPid::new(config.outer)?,
+            integrals: [0.0; 3],
+            last_w: [0.0; 4],
+            status: PidStatus::default(),
+        })
+    }
+
+    /// Defaults for `v`.
+    pub fn for_vehicle(v: &Vehicle) -> Result<Self, Error> {
+        Self::new(PidConfig::for_vehicle(v))
+    }
+
+    /// The configuration.
+    pub fn config(&self) -> &PidConfig {
+        &self.config
+    }
+
+    /// Integrals to zero, the held command to zero.
+    pub fn reset(&mut self) {
+        self.outer.reset();
+        self.integrals = [0.0; 3];
+        self.last_w = [0.0; 4];
+        self.status = PidStatus::default();
+    }
+
+    /// The last status.
+    pub fn status(&self) -> &PidStatus {
+        &self.status
+    }
+
+    /// One control period; an unusable input holds the previous command (as ARC does).
+    pub fn step(&mut self, m: &Measurement, r: &ReferenceSample, dt: f64) -> Commands {
+        let usable = m.is_finite()
+            && r.is_finite()
+            && dt.is_finite()
+            && dt > 0.0
+            && abs(cos(m.euler[0])) >= super::arc::MIN_COS_ROLL;
+        if !usable {
+            self.status.flags = flags::INPUT_REJECTED;
+            self.status.w = self.last_w;
+            return self.last_w;
+        }
+        let cfg = &self.config;
+        let (g, k, th) = (cfg.g, &cfg.gains, &cfg.theta_nominal);
+        let [phi, theta, psi] = m.euler;
+        let [phi_dot, theta_dot, psi_dot] = m.euler_rates();
+        let [iz, iphi, itheta] = self.integrals;
+
+        let ez = m.position[2] - r.z[0];
+        let ezd = m.velocity[2] - r.z[1];
+        let az = r.z[2] - k.kpz * ez - k.kiz * iz - k.kdz * ezd;
+        let u1 = (g + az) / th[0];
+
+        let out = self.outer.compute(&OuterInput {
+            position: [m.position[0], m.position[1]],
+            velocity: [m.velocity[0], m.velocity[1]],
+            euler: m.euler,
+            euler_rates: [phi_dot, theta_dot],
+            x_ref: r.x,
+            y_ref: r.y,
+            g,
+        });
+        let e_phi = out.roll.value - phi;
+        let e_theta = out.pitch.value - theta;
+        let u2 = (k.kpa * e_phi + k.kia * iphi - k.kda * phi_dot) / th[1];
+        let u3 = (k.kpa * e_theta + k.kia * itheta - k.kda * theta_dot) / th[2];
+        let e_psi = wrap_angle(r.psi[0] - psi);
+        let e_psid = r.psi[1] - psi_dot;
+        let u4 = (r.psi[2] + k.kpy * e_psi + k.kdy * e_psid) / th[3];
+        let u = [u1, u2, u3, u4];
+        if !u.iter().all(|v| v.is_finite()) {
+            self.status.flags = flags::INPUT_REJECTED;
+            return self.last_w;
+        }
+        let Mixed {
+            w,
+            u_applied,
+            flags: mut fl,
+        } = mix(&u);
+        if out.tilt_limited {
+            fl |= flags::TILT_LIMITED;
+        }
+        // Anti-windup: clamp, and hold the altitude integral while thrust saturates.
+        let thrust_sat = fl & (flags::ROTOR_SATURATED | flags::THRUST_LIMITED) != 0;
+        let rates = [if thrust_sat { 0.0 } else { ez }, e_phi, e_theta];
+        for (i, (s, rate)) in self.integrals.iter_mut().zip(rates).enumerate() {
+            let next = *s + dt * rate;
+            if next.is_finite() {
+                *s = next;
+            }
+            let lim = match i {
+                0 if k.kiz > 0.0 => k.z_integral_limit / k.kiz,
+                1 | 2 if k.kia > 0.0 => k.att_integral_limit / k.kia,
+                _ => 0.0,
+            };
+            *s = clamp(*s, -lim, lim);
+        }
+        self.outer.commit(&out, dt);
+        self.last_w = w;
+        self.status = PidStatus {
+            errors: [ez, ezd, e_phi, phi_dot, e_theta, theta_dot, e_psi, e_psid],
+            desired_tilt: [out.roll.value, out.pitch.value],
+            u,
+            u_applied,
+            w,
+            flags: fl,
+        };
+        w
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn hover_on_target_gives_hover_thrust() {
+        let v = Vehicle::qball2();
+        let mut c = PidController::for_vehicle(&v).unwrap();
+        let m = Measurement {
+            position: [0.0, 0.0, 1.0],
+            ..Measurement::default()
+        };
+        let w = c.step(&m, &ReferenceSample::hold(0.0, 0.0, 1.0, 0.0), 1e-3);
+        for wi in w {
+            assert!((wi - v.hover_w2().sqrt()).abs() < 1e-12);
+        }
+    }
+
+    #[test]
+    fn rejects_bad_input_and_bad_gains() {
+        let v = Vehicle::qball2();
+        let mut c = PidController::for_vehicle(&v).unwrap();
+        let mut m = Measurement::default();
+        m.velocity[0] = f64::NAN;
+        let w = c.step(&m, &ReferenceSample::hold(0.0, 0.0, 1.0, 0.0), 1e-3);
+        assert_eq!(w, [0.0; 4]);
+        assert!(c.status().flags & flags::INPUT_REJECTED != 0);
+        let mut cfg = PidConfig::for_vehicle(&v);
+        cfg.gains.kdz = -1.0;
+        assert!(matches!(
+            PidController::new(cfg),
+            Err(Error::NotPositive { field: "kdz", .. })
+        ));
+    }
+}
