@@ -87,6 +87,8 @@ impl Controller for PidController {
 }
 
 /// Either controller, so that a scenario swaps them by name.
+// No heap in the core, so no Box; the size difference costs only stack.
+#[allow(clippy::large_enum_variant)]
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum AnyController {
     /// The adaptive robust controller.
