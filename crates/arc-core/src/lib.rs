@@ -20,6 +20,8 @@ pub mod error;
 pub mod math;
 pub mod plant;
 pub mod reference;
+pub mod rng;
+pub mod sensing;
 pub mod sim;
 pub mod state;
 pub mod vehicle;

@@ -45,6 +45,18 @@ pub fn tanh(x: f64) -> f64 {
     libm::tanh(x)
 }
 
+/// atan2(y, x) via libm.
+#[inline]
+pub fn atan2(y: f64, x: f64) -> f64 {
+    libm::atan2(y, x)
+}
+
+/// Natural logarithm via libm.
+#[inline]
+pub fn ln(x: f64) -> f64 {
+    libm::log(x)
+}
+
 /// Clamp that never panics: the result is `lo` if `x < lo`, `hi` if `x > hi`, else `x`.
 ///
 /// Unlike `f64::clamp` it accepts any bounds; a NaN `x` comes back NaN, so callers that store

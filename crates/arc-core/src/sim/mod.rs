@@ -11,9 +11,11 @@ pub mod metrics;
 
 use crate::control::{ArcController, Measurement, PidController, ReferenceSample};
 use crate::error::{positive, Error};
+use crate::plant::actuator::RotorLag;
 use crate::plant::rotors::Commands;
 use crate::plant::Plant;
 use crate::reference::ReferenceGenerator;
+use crate::sensing::SensorSuite;
 use crate::state::State;
 use events::EventList;
 use metrics::{Metrics, MetricsAccumulator, MetricsConfig};
@@ -129,8 +131,12 @@ pub struct Sample {
     pub reference: ReferenceSample,
     /// Unfiltered setpoints [x, y, z, ψ] at t.
     pub setpoint: [f64; 4],
+    /// What the controller saw (the sensing chain's estimate, or the state itself).
+    pub measurement: Measurement,
     /// Rotor commands held over [t, t + dt).
     pub w: Commands,
+    /// Mean rotor speeds the plant received over [t, t + dt) (= `w` without rotor lag).
+    pub w_applied: Commands,
     /// The controller's snapshot.
     pub controller: ControllerSnapshot,
     /// The plant's true Θ at t.
@@ -166,6 +172,9 @@ pub struct Flight<C: Controller> {
     k: u64,
     metrics: MetricsAccumulator,
     diverged: bool,
+    sensors: Option<SensorSuite>,
+    actuator: Option<RotorLag>,
+    prev_velocity: [f64; 3],
 }
 
 impl<C: Controller> Flight<C> {
@@ -197,7 +206,22 @@ impl<C: Controller> Flight<C> {
             k: 0,
             metrics: MetricsAccumulator::new(metrics, dt),
             diverged: false,
+            sensors: None,
+            actuator: None,
+            prev_velocity: [state0[3], state0[4], state0[5]],
         })
+    }
+
+    /// Fly with a sensing chain: the controller sees its estimates instead of the state.
+    pub fn with_sensing(mut self, sensors: SensorSuite) -> Self {
+        self.sensors = Some(sensors);
+        self
+    }
+
+    /// Fly with rotor dynamics between the commands and the plant.
+    pub fn with_rotor_lag(mut self, lag: RotorLag) -> Self {
+        self.actuator = Some(lag);
+        self
     }
 
     /// Time of the next control instant (s).
@@ -259,22 +283,42 @@ impl<C: Controller> Flight<C> {
         self.events
             .fire_due(t, &self.state, tol, &mut self.plant, |_| metrics.event(t));
         let r = self.reference.sample();
-        let meas = Measurement::from_state(&self.state);
+        let v = [self.state[3], self.state[4], self.state[5]];
+        let meas = match &mut self.sensors {
+            Some(s) => {
+                // The true acceleration as the mean over the last period (zero at rest on the floor).
+                let pv = self.prev_velocity;
+                let a = [
+                    (v[0] - pv[0]) / self.dt,
+                    (v[1] - pv[1]) / self.dt,
+                    (v[2] - pv[2]) / self.dt,
+                ];
+                s.measure(&self.state, a)
+            }
+            None => Measurement::from_state(&self.state),
+        };
+        self.prev_velocity = v;
         let w = self.controller.step(&meas, &r, self.dt);
+        let w_applied = match &mut self.actuator {
+            Some(a) => a.apply(&w, self.dt),
+            None => w,
+        };
         let snap = self.controller.snapshot();
         let sample = Sample {
             t,
             state: self.state,
             reference: r,
             setpoint: self.reference.setpoints(),
+            measurement: meas,
             w,
+            w_applied,
             controller: snap,
             theta_true: self.plant.theta_true(),
             payload_mass: self.plant.payload().map(|p| p.mass()).unwrap_or(0.0),
         };
         self.metrics.sample(&sample);
         obs.record(&sample);
-        match self.plant.step(&self.state, &w, self.dt) {
+        match self.plant.step(&self.state, &w_applied, self.dt) {
             Ok(s) if within_envelope(&s) => self.state = s,
             _ => self.diverged = true,
         }

@@ -1,0 +1,270 @@
+//! Sensing and estimation like the QBall2's (paper Section IV): motion capture for position and
+//! orientation at its own rate with noise and latency, velocities by filtered differentiation
+//! of position, a gyro with noise and bias through a first-order 60 Hz low-pass, an
+//! accelerometer with noise, and a Kalman filter for attitude fusing the gyro with the
+//! accelerometer (roll, pitch) and the motion-capture orientation (roll, pitch, yaw).
+//!
+//! A physical caveat the defaults respect: with thrust along body z and no aerodynamic drag,
+//! the specific force an accelerometer measures is along body z whatever the tilt, so the
+//! accelerometer's tilt reading is right only while the vehicle does not accelerate
+//! horizontally. It is therefore weighted lightly against the motion-capture angles.
+//!
+//! Randomness comes from [`crate::rng::Rng`] with one stream per sensor: a seed gives the same
+//! bits on every platform.
+
+pub mod attitude;
+
+use nalgebra::Vector3;
+
+use crate::control::Measurement;
+use crate::error::{finite, non_negative, positive, Error};
+use crate::math::{atan2, exp, sqrt, wrap_angle};
+use crate::plant::kinematics::rotation;
+use crate::rng::Rng;
+use crate::state::{State, P, PHI, PSI, Q, R, THETA, X, Y, Z};
+use attitude::{AttitudeFilter, KfConfig};
+
+/// Longest motion-capture latency the ring buffer holds, in control periods.
+pub const MAX_LATENCY_STEPS: usize = 256;
+
+/// Parameters of the sensing chain. Units: Hz, s, m, rad, rad/s, m/s².
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SensingConfig {
+    /// Motion-capture frame rate (Hz).
+    pub mocap_rate: f64,
+    /// Motion-capture latency (s), rounded to whole control periods.
+    pub mocap_latency: f64,
+    /// Standard deviation of each position coordinate (m).
+    pub mocap_position_noise: f64,
+    /// Standard deviation of each orientation angle (rad).
+    pub mocap_angle_noise: f64,
+    /// Cut-off of the low-pass on the differentiated position (Hz).
+    pub velocity_cutoff: f64,
+    /// Gyro white noise, standard deviation per sample (rad/s).
+    pub gyro_noise: f64,
+    /// Constant gyro bias (rad/s).
+    pub gyro_bias: [f64; 3],
+    /// Cut-off of the gyro's first-order low-pass (Hz); the paper's 60 Hz.
+    pub gyro_cutoff: f64,
+    /// Accelerometer white noise, standard deviation per sample (m/s²).
+    pub accel_noise: f64,
+    /// The attitude filter's tuning.
+    pub kf: KfConfig,
+}
+
+impl Default for SensingConfig {
+    /// OptiTrack-like motion capture at 100 Hz with 10 ms latency, 0.5 mm and 0.2° noise;
+    /// 0.01 rad/s gyro noise, no bias, 60 Hz low-pass; 0.05 m/s² accelerometer noise.
+    fn default() -> Self {
+        Self {
+            mocap_rate: 100.0,
+            mocap_latency: 0.01,
+            mocap_position_noise: 5e-4,
+            mocap_angle_noise: 3.5e-3,
+            velocity_cutoff: 15.0,
+            gyro_noise: 0.01,
+            gyro_bias: [0.0; 3],
+            gyro_cutoff: 60.0,
+            accel_noise: 0.05,
+            kf: KfConfig::default(),
+        }
+    }
+}
+
+impl SensingConfig {
+    /// Check every field.
+    pub fn validate(&self) -> Result<(), Error> {
+        positive("mocap_rate", self.mocap_rate)?;
+        non_negative("mocap_latency", self.mocap_latency)?;
+        non_negative("mocap_position_noise", self.mocap_position_noise)?;
+        non_negative("mocap_angle_noise", self.mocap_angle_noise)?;
+        positive("velocity_cutoff", self.velocity_cutoff)?;
+        non_negative("gyro_noise", self.gyro_noise)?;
+        for b in self.gyro_bias {
+            finite("gyro_bias", b)?;
+        }
+        positive("gyro_cutoff", self.gyro_cutoff)?;
+        non_negative("accel_noise", self.accel_noise)?;
+        self.kf.validate()
+    }
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+struct Truth {
+    position: [f64; 3],
+    euler: [f64; 3],
+}
+
+/// What the sensing chain reports besides the measurement.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct SensingStatus {
+    /// A new motion-capture frame arrived this period.
+    pub new_frame: bool,
+    /// Estimated gyro bias (rad/s).
+    pub gyro_bias: [f64; 3],
+    /// The filtered gyro before bias removal (rad/s).
+    pub gyro_filtered: [f64; 3],
+    /// The accelerometer's specific force (m/s², body frame).
+    pub accel: [f64; 3],
+}
+
+/// The sensing chain: true state in, what the flight computer would estimate out.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SensorSuite {
+    cfg: SensingConfig,
+    dt: f64,
+    frame_every: u64,
+    latency_steps: usize,
+    buffer: [Truth; MAX_LATENCY_STEPS],
+    head: usize,
+    filled: usize,
+    k: u64,
+    rng_mocap: Rng,
+    rng_gyro: Rng,
+    rng_accel: Rng,
+    position: [f64; 3],
+    last_frame_position: Option<[f64; 3]>,
+    velocity: [f64; 3],
+    gyro_f: Option<[f64; 3]>,
+    attitude: AttitudeFilter,
+    g: f64,
+    status: SensingStatus,
+}
+
+impl SensorSuite {
+    /// A sensing chain sampled every `dt` s, with noise from `seed`.
+    pub fn new(cfg: SensingConfig, dt: f64, g: f64, seed: u64) -> Result<Self, Error> {
+        cfg.validate()?;
+        let dt = positive("dt", dt)?;
+        let frame_every = libm::round(1.0 / (cfg.mocap_rate * dt)).max(1.0) as u64;
+        let latency_steps = libm::round(cfg.mocap_latency / dt) as usize;
+        if latency_steps >= MAX_LATENCY_STEPS {
+            return Err(Error::OutOfRange {
+                field: "mocap_latency",
+                value: cfg.mocap_latency,
+                min: 0.0,
+                max: (MAX_LATENCY_STEPS - 1) as f64 * dt,
+            });
+        }
+        Ok(Self {
+            cfg,
+            dt,
+            frame_every,
+            latency_steps,
+            buffer: [Truth::default(); MAX_LATENCY_STEPS],
+            head: 0,
+            filled: 0,
+            k: 0,
+            rng_mocap: Rng::new(seed, 1),
+            rng_gyro: Rng::new(seed, 2),
+            rng_accel: Rng::new(seed, 3),
+            position: [0.0; 3],
+            last_frame_position: None,
+            velocity: [0.0; 3],
+            gyro_f: None,
+            attitude: AttitudeFilter::new(cfg.kf, dt),
+            g,
+            status: SensingStatus::default(),
+        })
+    }
+
+    /// The configuration.
+    pub fn config(&self) -> &SensingConfig {
+        &self.cfg
+    }
+
+    /// The last status.
+    pub fn status(&self) -> &SensingStatus {
+        &self.status
+    }
+
+    /// One control period: the true state and the true inertial acceleration (m/s²) now; the
+    /// estimate the controller sees.
+    pub fn measure(&mut self, s: &State, accel: [f64; 3]) -> Measurement {
+        // Motion capture: remember the truth, take a frame from `latency_steps` ago.
+        if let Some(slot) = self.buffer.get_mut(self.head) {
+            *slot = Truth {
+                position: [s[X], s[Y], s[Z]],
+                euler: [s[PHI], s[THETA], s[PSI]],
+            };
+        }
+        self.filled = (self.filled + 1).min(MAX_LATENCY_STEPS);
+        let back = self.latency_steps.min(self.filled - 1);
+        let idx = (self.head + MAX_LATENCY_STEPS - back) % MAX_LATENCY_STEPS;
+        self.head = (self.head + 1) % MAX_LATENCY_STEPS;
+        let new_frame = self.k % self.frame_every == 0;
+        let mut mocap_angles = None;
+        if new_frame {
+            let truth = self.buffer.get(idx).copied().unwrap_or_default();
+            let (sp, sa) = (self.cfg.mocap_position_noise, self.cfg.mocap_angle_noise);
+            let p = truth.position.map(|v| v + sp * self.rng_mocap.normal());
+            let a = truth.euler.map(|v| v + sa * self.rng_mocap.normal());
+            if let Some(prev) = self.last_frame_position {
+                let h = self.frame_every as f64 * self.dt;
+                let alpha = 1.0 - exp(-2.0 * core::f64::consts::PI * self.cfg.velocity_cutoff * h);
+                for ((v, pn), pp) in self.velocity.iter_mut().zip(p).zip(prev) {
+                    *v += alpha * ((pn - pp) / h - *v);
+                }
+            }
+            self.last_frame_position = Some(p);
+            self.position = p;
+            mocap_angles = Some([a[0], a[1], wrap_angle(a[2])]);
+        }
+
+        // Gyro: truth + bias + noise through the first-order low-pass.
+        let sg = self.cfg.gyro_noise;
+        let b = self.cfg.gyro_bias;
+        let raw = [
+            s[P] + b[0] + sg * self.rng_gyro.normal(),
+            s[Q] + b[1] + sg * self.rng_gyro.normal(),
+            s[R] + b[2] + sg * self.rng_gyro.normal(),
+        ];
+        let alpha = 1.0 - exp(-2.0 * core::f64::consts::PI * self.cfg.gyro_cutoff * self.dt);
+        let gf = match self.gyro_f {
+            None => raw,
+            Some(prev) => {
+                let mut out = prev;
+                for (o, r) in out.iter_mut().zip(raw) {
+                    *o += alpha * (r - *o);
+                }
+                out
+            }
+        };
+        self.gyro_f = Some(gf);
+
+        // Accelerometer: specific force Rᵀ(a + g e3) in the body frame, plus noise.
+        let rot = rotation(s[PHI], s[THETA], s[PSI]);
+        let f = rot.transpose() * (Vector3::from(accel) + Vector3::new(0.0, 0.0, self.g));
+        let sa = self.cfg.accel_noise;
+        let fm = [
+            f.x + sa * self.rng_accel.normal(),
+            f.y + sa * self.rng_accel.normal(),
+            f.z + sa * self.rng_accel.normal(),
+        ];
+        // Tilt from the specific force: f = g [−cφsθ, sφ, cφcθ] at rest.
+        let tilt = [
+            atan2(fm[1], sqrt(fm[0] * fm[0] + fm[2] * fm[2])),
+            atan2(-fm[0], fm[2]),
+        ];
+
+        self.attitude.step(gf, tilt, mocap_angles);
+        let est = self.attitude.angles();
+        let bias = self.attitude.bias();
+        self.k += 1;
+        self.status = SensingStatus {
+            new_frame,
+            gyro_bias: bias,
+            gyro_filtered: gf,
+            accel: fm,
+        };
+        Measurement {
+            position: self.position,
+            velocity: self.velocity,
+            euler: est,
+            body_rates: [gf[0] - bias[0], gf[1] - bias[1], gf[2] - bias[2]],
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests;

@@ -1,0 +1,148 @@
+//! Sensing chain tests: noise-free sensing converges on the truth, the gyro low-pass has the
+//! right attenuation, a constant gyro bias is estimated, and the noise is what was asked for.
+
+use super::*;
+
+fn quiet() -> SensingConfig {
+    SensingConfig {
+        mocap_latency: 0.0,
+        mocap_position_noise: 0.0,
+        mocap_angle_noise: 0.0,
+        gyro_noise: 0.0,
+        accel_noise: 0.0,
+        ..SensingConfig::default()
+    }
+}
+
+#[test]
+fn noise_free_hover_is_seen_exactly() {
+    let mut s = SensorSuite::new(quiet(), 1e-3, 9.81, 1).unwrap();
+    let mut st = [0.0; 12];
+    st[Z] = 1.0;
+    st[PSI] = 0.4;
+    let mut m = Measurement::default();
+    for _ in 0..2000 {
+        m = s.measure(&st, [0.0; 3]);
+    }
+    assert_eq!(m.position, [0.0, 0.0, 1.0]);
+    assert!(m.velocity.iter().all(|v| v.abs() < 1e-15));
+    assert!((m.euler[2] - 0.4).abs() < 1e-12);
+    assert!(m.euler[0].abs() < 1e-12 && m.euler[1].abs() < 1e-12);
+    assert!(m.body_rates.iter().all(|v| v.abs() < 1e-12));
+}
+
+#[test]
+fn gyro_low_pass_attenuates_as_a_first_order_filter_at_60_hz() {
+    // A 60 Hz sine rate through the 60 Hz first-order low-pass: amplitude 1/√2 (discretised at
+    // 1 kHz the gain is within 2 % of it).
+    let mut cfg = quiet();
+    cfg.kf.bias_walk = 0.0;
+    cfg.kf.initial_bias_sigma = 0.0;
+    let mut s = SensorSuite::new(cfg, 1e-3, 9.81, 1).unwrap();
+    let mut peak: f64 = 0.0;
+    for k in 0..3000 {
+        let t = k as f64 * 1e-3;
+        let mut st = [0.0; 12];
+        st[P] = (2.0 * core::f64::consts::PI * 60.0 * t).sin();
+        s.measure(&st, [0.0; 3]);
+        if k > 2000 {
+            peak = peak.max(s.status().gyro_filtered[0].abs());
+        }
+    }
+    assert!(
+        (peak - 0.5f64.sqrt()).abs() < 0.02 * 0.5f64.sqrt(),
+        "{peak}"
+    );
+}
+
+#[test]
+fn a_constant_gyro_bias_is_estimated() {
+    let mut cfg = quiet();
+    cfg.gyro_bias = [0.02, -0.01, 0.03];
+    let mut s = SensorSuite::new(cfg, 1e-3, 9.81, 1).unwrap();
+    let st = [0.0; 12];
+    let mut m = Measurement::default();
+    for _ in 0..20000 {
+        m = s.measure(&st, [0.0; 3]);
+    }
+    let b = s.status().gyro_bias;
+    for (est, truth) in b.iter().zip(cfg.gyro_bias) {
+        assert!((est - truth).abs() < 1e-3, "{b:?}");
+    }
+    assert!(m.body_rates.iter().all(|v| v.abs() < 1e-3));
+    assert!(m.euler.iter().all(|v| v.abs() < 1e-3), "{:?}", m.euler);
+}
+
+#[test]
+fn latency_and_frame_rate() {
+    // Position ramps at 1 m/s; with 100 Hz frames and 20 ms latency the reported position is the
+    // truth 20 ms old, held for 10 ms.
+    let mut cfg = quiet();
+    cfg.mocap_latency = 0.02;
+    let mut s = SensorSuite::new(cfg, 1e-3, 9.81, 1).unwrap();
+    for k in 0..1000u32 {
+        let t = f64::from(k) * 1e-3;
+        let mut st = [0.0; 12];
+        st[X] = t;
+        let m = s.measure(&st, [0.0; 3]);
+        if k >= 100 {
+            let frame_k = k - k % 10;
+            let want = f64::from(frame_k) * 1e-3 - 0.02;
+            assert!(
+                (m.position[0] - want).abs() < 1e-12,
+                "k={k}: {} vs {want}",
+                m.position[0]
+            );
+        }
+        if k > 500 {
+            assert!((m.velocity[0] - 1.0).abs() < 1e-9);
+        }
+    }
+}
+
+#[test]
+fn noise_has_the_configured_spread_and_is_reproducible() {
+    let cfg = SensingConfig::default();
+    let run = |seed| {
+        let mut s = SensorSuite::new(cfg, 1e-3, 9.81, seed).unwrap();
+        let st = [0.0; 12];
+        let mut xs = [0.0; 400];
+        for x in xs.iter_mut() {
+            for _ in 0..10 {
+                *x = s.measure(&st, [0.0; 3]).position[0];
+            }
+        }
+        xs
+    };
+    let a = run(3);
+    assert_eq!(a, run(3));
+    assert_ne!(a, run(4));
+    let var = a.iter().map(|v| v * v).sum::<f64>() / a.len() as f64;
+    let sd = var.sqrt();
+    assert!((sd - 5e-4).abs() < 0.15 * 5e-4, "{sd}");
+}
+
+#[test]
+fn bad_configuration_is_an_error() {
+    let c = SensingConfig {
+        mocap_rate: 0.0,
+        ..SensingConfig::default()
+    };
+    assert!(SensorSuite::new(c, 1e-3, 9.81, 0).is_err());
+    let c = SensingConfig {
+        mocap_latency: 1.0,
+        ..SensingConfig::default()
+    };
+    assert!(matches!(
+        SensorSuite::new(c, 1e-3, 9.81, 0),
+        Err(Error::OutOfRange {
+            field: "mocap_latency",
+            ..
+        })
+    ));
+    let c = SensingConfig {
+        gyro_noise: f64::NAN,
+        ..SensingConfig::default()
+    };
+    assert!(SensorSuite::new(c, 1e-3, 9.81, 0).is_err());
+}
