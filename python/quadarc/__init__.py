@@ -17,6 +17,8 @@ from quadarc._core import (
     arc_defaults,
     hover_command,
     pid_defaults,
+    rotor_lag_defaults,
+    sensing_defaults,
     to_paper_state,
 )
 
@@ -65,6 +67,8 @@ __all__ = [
     "XBelow",
     "arc_defaults",
     "pid_defaults",
+    "rotor_lag_defaults",
+    "sensing_defaults",
     "scenarios",
     "simulate",
     "ParameterError",

@@ -28,6 +28,8 @@ LOG_FIELDS = {
     "u": "virtual inputs asked for (4,), w² units",
     "flags": "status flag bits",
     "payload_mass": "payload carried (kg)",
+    "measurement": "what the controller saw (12,), plant layout (the state itself with ideal sensing)",
+    "w_applied": "mean rotor speeds the plant received (4,) (= w without rotor lag)",
 }
 
 

@@ -198,7 +198,11 @@ class Scenario:
     """A whole flight: vehicle, setpoints, events, controller and its parameters.
 
     ``controller_params`` overrides the controller's defaults by name (see
-    ``quadarc.arc_defaults()``); ``initial_state`` is in the plant layout.
+    ``quadarc.arc_defaults()``, ``quadarc.pid_defaults()``); ``initial_state`` is in the plant
+    layout. ``sensing`` is None for ideal measurements, or a dict of overrides of the QBall2-like
+    sensing chain (``{}`` for its defaults, see ``quadarc.sensing_defaults()``); ``rotor_lag``
+    is None (the paper neglects motor dynamics) or overrides of ``quadarc.rotor_lag_defaults()``.
+    ``seed`` seeds the sensor noise.
     """
 
     name: str = "custom"
@@ -219,6 +223,9 @@ class Scenario:
     controller_params: Mapping[str, Any] = field(default_factory=dict)
     z_band: float = 0.02
     theta_band: float = 0.02
+    sensing: Mapping[str, Any] | None = None
+    rotor_lag: Mapping[str, Any] | None = None
+    seed: int = 0
 
     def replace(self, **changes: Any) -> "Scenario":
         """A copy with some fields changed."""
@@ -254,7 +261,16 @@ class Scenario:
             "controller": {"kind": self.controller, "params": dict(self.controller_params)},
             "metrics": {"z_band": float(self.z_band), "theta_band": float(self.theta_band)},
             "record_every": record_every,
+            "sensing": None if self.sensing is None else dict(self.sensing),
+            "rotor_lag": None if self.rotor_lag is None else dict(self.rotor_lag),
+            "seed": _seed(self.seed),
         }
+
+
+def _seed(seed: Any) -> int:
+    if isinstance(seed, bool) or not isinstance(seed, int) or not (0 <= seed < 2**64):
+        raise ValueError(f"seed must be an integer in [0, 2**64), got {seed!r}")
+    return seed
 
 
 def _seq(v: Sequence[float], n: int, name: str) -> Sequence[float]:

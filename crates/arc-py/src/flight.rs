@@ -9,7 +9,9 @@ use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyDictMethods, PyList};
 
 use arc_core::control::{ArcController, PidController};
+use arc_core::plant::actuator::{RotorLag, DEFAULT_IDLE, DEFAULT_TIME_CONSTANT};
 use arc_core::reference::{Profile, ReferenceGenerator, Setpoint};
+use arc_core::sensing::{SensingConfig, SensorSuite};
 use arc_core::sim::events::{Action, Event, EventList, Trigger};
 use arc_core::sim::metrics::{EventMetrics, Metrics, MetricsConfig};
 use arc_core::sim::{AnyController, Flight, Observer, Sample};
@@ -20,7 +22,10 @@ use crate::control::{arc_config, pid_config};
 use crate::errors::{param, param_at, ParameterError};
 use crate::vehicle::PyVehicle;
 
-const SPEC_KEYS: [&str; 12] = [
+const SPEC_KEYS: [&str; 15] = [
+    "seed",
+    "sensing",
+    "rotor_lag",
     "vehicle",
     "dt",
     "duration",
@@ -241,12 +246,130 @@ pub fn parse_spec(spec: &Bound<'_, PyDict>) -> PyResult<FlightSpec> {
             "record_every must be an integer >= 1, got {record_every}"
         )));
     }
-    let flight =
+    let seed: u64 = match spec.get_item("seed")? {
+        Some(v) => v.extract().map_err(|_| {
+            ParameterError::new_err("seed must be an integer in [0, 2**64)".to_string())
+        })?,
+        None => 0,
+    };
+    let mut flight =
         Flight::new(plant, controller, reference, events, state0, duration, mc).map_err(param)?;
+    if let Some(sn) = spec.get_item("sensing")? {
+        if !sn.is_none() {
+            let d = sn
+                .cast::<PyDict>()
+                .map_err(|_| PyTypeError::new_err("sensing must be a dict or None"))?;
+            let cfg = sensing_config(d)?;
+            flight = flight.with_sensing(SensorSuite::new(cfg, dt, v.g(), seed).map_err(param)?);
+        }
+    }
+    if let Some(rl) = spec.get_item("rotor_lag")? {
+        if !rl.is_none() {
+            let d = rl
+                .cast::<PyDict>()
+                .map_err(|_| PyTypeError::new_err("rotor_lag must be a dict or None"))?;
+            unknown_keys(d, &["time_constant", "idle"], "rotor_lag")?;
+            let tau = match d.get_item("time_constant")? {
+                Some(x) => f64_of(&x, "time_constant")?,
+                None => DEFAULT_TIME_CONSTANT,
+            };
+            let idle = match d.get_item("idle")? {
+                Some(x) => f64_of(&x, "idle")?,
+                None => DEFAULT_IDLE,
+            };
+            flight = flight.with_rotor_lag(RotorLag::new(tau, idle).map_err(param)?);
+        }
+    }
     Ok(FlightSpec {
         flight,
         record_every: record_every as usize,
     })
+}
+
+/// Names of the sensing parameters (SensingConfig fields; the filter's with a kf_ prefix).
+pub const SENSING_KEYS: [&str; 14] = [
+    "mocap_rate",
+    "mocap_latency",
+    "mocap_position_noise",
+    "mocap_angle_noise",
+    "velocity_cutoff",
+    "gyro_noise",
+    "gyro_bias",
+    "gyro_cutoff",
+    "accel_noise",
+    "kf_rate_noise",
+    "kf_bias_walk",
+    "kf_accel_angle_sigma",
+    "kf_mocap_angle_sigma",
+    "kf_initial_bias_sigma",
+];
+
+fn sensing_slot<'a>(c: &'a mut SensingConfig, key: &str) -> Option<&'a mut f64> {
+    Some(match key {
+        "mocap_rate" => &mut c.mocap_rate,
+        "mocap_latency" => &mut c.mocap_latency,
+        "mocap_position_noise" => &mut c.mocap_position_noise,
+        "mocap_angle_noise" => &mut c.mocap_angle_noise,
+        "velocity_cutoff" => &mut c.velocity_cutoff,
+        "gyro_noise" => &mut c.gyro_noise,
+        "gyro_cutoff" => &mut c.gyro_cutoff,
+        "accel_noise" => &mut c.accel_noise,
+        "kf_rate_noise" => &mut c.kf.rate_noise,
+        "kf_bias_walk" => &mut c.kf.bias_walk,
+        "kf_accel_angle_sigma" => &mut c.kf.accel_angle_sigma,
+        "kf_mocap_angle_sigma" => &mut c.kf.mocap_angle_sigma,
+        "kf_initial_bias_sigma" => &mut c.kf.initial_bias_sigma,
+        _ => return None,
+    })
+}
+
+/// The sensing configuration: defaults with the dict's overrides, validated.
+pub fn sensing_config(d: &Bound<'_, PyDict>) -> PyResult<SensingConfig> {
+    let mut c = SensingConfig::default();
+    for (k, v) in d.iter() {
+        let key: String = k
+            .extract()
+            .map_err(|_| PyTypeError::new_err("sensing keys must be strings"))?;
+        if key == "gyro_bias" {
+            c.gyro_bias = vector::<3>(&v, "gyro_bias")?;
+            continue;
+        }
+        match sensing_slot(&mut c, &key) {
+            Some(slot) => *slot = f64_of(&v, &key)?,
+            None => {
+                return Err(ParameterError::new_err(format!(
+                    "unknown key '{key}' in sensing; expected one of: {}",
+                    SENSING_KEYS.join(", ")
+                )))
+            }
+        }
+    }
+    c.validate().map_err(param)?;
+    Ok(c)
+}
+
+/// Default sensing parameters (QBall2-like), as a dict.
+#[pyfunction]
+pub fn sensing_defaults(py: Python<'_>) -> PyResult<Bound<'_, PyDict>> {
+    let d = PyDict::new(py);
+    let mut c = SensingConfig::default();
+    for k in SENSING_KEYS.iter() {
+        if *k == "gyro_bias" {
+            d.set_item(*k, c.gyro_bias.to_vec())?;
+        } else if let Some(v) = sensing_slot(&mut c, k) {
+            d.set_item(*k, *v)?;
+        }
+    }
+    Ok(d)
+}
+
+/// Default rotor lag parameters, as a dict.
+#[pyfunction]
+pub fn rotor_lag_defaults(py: Python<'_>) -> PyResult<Bound<'_, PyDict>> {
+    let d = PyDict::new(py);
+    d.set_item("time_constant", DEFAULT_TIME_CONSTANT)?;
+    d.set_item("idle", DEFAULT_IDLE)?;
+    Ok(d)
 }
 
 /// Logs in columns, every `every`-th sample.
@@ -266,6 +389,8 @@ pub struct Log {
     u: Vec<[f64; 4]>,
     flags: Vec<u32>,
     payload_mass: Vec<f64>,
+    measurement: Vec<[f64; 12]>,
+    w_applied: Vec<[f64; 4]>,
 }
 
 impl Log {
@@ -285,6 +410,8 @@ impl Log {
             u: Vec::with_capacity(n),
             flags: Vec::with_capacity(n),
             payload_mass: Vec::with_capacity(n),
+            measurement: Vec::with_capacity(n),
+            w_applied: Vec::with_capacity(n),
             ..Self::default()
         }
     }
@@ -310,6 +437,12 @@ impl Observer for Log {
         self.u.push(s.controller.u);
         self.flags.push(s.controller.flags);
         self.payload_mass.push(s.payload_mass);
+        let m = &s.measurement;
+        let (p, v, e, w) = (m.position, m.velocity, m.euler, m.body_rates);
+        self.measurement.push([
+            p[0], p[1], p[2], v[0], v[1], v[2], e[0], e[1], e[2], w[0], w[1], w[2],
+        ]);
+        self.w_applied.push(s.w_applied);
     }
 }
 
@@ -341,6 +474,8 @@ impl Log {
             "payload_mass",
             Array1::from(self.payload_mass).into_pyarray(py),
         )?;
+        d.set_item("measurement", cols(self.measurement)?.into_pyarray(py))?;
+        d.set_item("w_applied", cols(self.w_applied)?.into_pyarray(py))?;
         Ok(d)
     }
 }

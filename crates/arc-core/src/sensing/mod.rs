@@ -53,15 +53,17 @@ pub struct SensingConfig {
 }
 
 impl Default for SensingConfig {
-    /// OptiTrack-like motion capture at 100 Hz with 10 ms latency, 0.5 mm and 0.2° noise;
-    /// 0.01 rad/s gyro noise, no bias, 60 Hz low-pass; 0.05 m/s² accelerometer noise.
+    /// OptiTrack-like motion capture at 100 Hz with 10 ms latency, 0.2 mm and 0.2° noise,
+    /// velocity low-passed at 10 Hz; 0.01 rad/s gyro noise, no bias, 60 Hz low-pass;
+    /// 0.05 m/s² accelerometer noise. (With 0.5 mm position noise the differentiated velocity is
+    /// noisy enough to bias ARC's θ̂1 by its correlation with ż: see docs/experiment.md.)
     fn default() -> Self {
         Self {
             mocap_rate: 100.0,
             mocap_latency: 0.01,
-            mocap_position_noise: 5e-4,
+            mocap_position_noise: 2e-4,
             mocap_angle_noise: 3.5e-3,
-            velocity_cutoff: 15.0,
+            velocity_cutoff: 10.0,
             gyro_noise: 0.01,
             gyro_bias: [0.0; 3],
             gyro_cutoff: 60.0,

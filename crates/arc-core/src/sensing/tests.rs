@@ -119,7 +119,8 @@ fn noise_has_the_configured_spread_and_is_reproducible() {
     assert_ne!(a, run(4));
     let var = a.iter().map(|v| v * v).sum::<f64>() / a.len() as f64;
     let sd = var.sqrt();
-    assert!((sd - 5e-4).abs() < 0.15 * 5e-4, "{sd}");
+    let want = cfg.mocap_position_noise;
+    assert!((sd - want).abs() < 0.15 * want, "{sd}");
 }
 
 #[test]
