@@ -25,6 +25,8 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(control::arc_defaults, m)?)?;
     m.add_function(wrap_pyfunction!(control::pid_defaults, m)?)?;
     m.add_function(wrap_pyfunction!(flight::fly, m)?)?;
+    m.add_function(wrap_pyfunction!(flight::sensing_defaults, m)?)?;
+    m.add_function(wrap_pyfunction!(flight::rotor_lag_defaults, m)?)?;
     m.add_function(wrap_pyfunction!(plant::to_paper_state, m)?)?;
     m.add_function(wrap_pyfunction!(plant::hover_command, m)?)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
