@@ -13,6 +13,57 @@ use crate::sim::events::MAX_EVENTS;
 use crate::sim::Sample;
 use crate::state::{PHI, PSI, THETA, X, Y, Z};
 
+/// Time constant of the average that gives the steady-state error at the end of a hold (s).
+pub const STEADY_AVERAGE_TAU: f64 = 0.5;
+/// Shortest setpoint hold whose end counts for the steady-state error (s).
+pub const STEADY_MIN_HOLD: f64 = 3.0;
+
+/// Overshoot and steady-state error of one axis against its (unfiltered) setpoint.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+struct HoldTracker {
+    prev_sp: Option<f64>,
+    direction: f64,
+    hold_start: Option<f64>,
+    avg_abs: f64,
+    overshoot: f64,
+    steady: f64,
+}
+
+impl HoldTracker {
+    fn sample(&mut self, t: f64, x: f64, sp: f64, dt: f64) {
+        match self.prev_sp {
+            Some(p) if p != sp => {
+                self.close(t);
+                self.direction = if sp > p { 1.0 } else { -1.0 };
+                self.hold_start = None;
+            }
+            Some(_) => {
+                if self.hold_start.is_none() {
+                    self.hold_start = Some(t);
+                    self.avg_abs = abs(x - sp);
+                }
+            }
+            None => {}
+        }
+        self.prev_sp = Some(sp);
+        if self.hold_start.is_some() {
+            let a = dt / STEADY_AVERAGE_TAU;
+            self.avg_abs += a * (abs(x - sp) - self.avg_abs);
+            if self.direction != 0.0 {
+                self.overshoot = max(self.overshoot, self.direction * (x - sp));
+            }
+        }
+    }
+
+    fn close(&mut self, t: f64) {
+        if let Some(t0) = self.hold_start {
+            if t - t0 >= STEADY_MIN_HOLD && self.direction != 0.0 {
+                self.steady = max(self.steady, self.avg_abs);
+            }
+        }
+    }
+}
+
 /// Thresholds of the metrics.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct MetricsConfig {
@@ -86,6 +137,12 @@ pub struct Metrics {
     pub max_abs_error: [f64; 4],
     /// Error at the end [x, y, z, ψ].
     pub final_error: [f64; 4],
+    /// Largest excursion past the setpoint after a setpoint move, per axis [x, y, z] (m): the
+    /// overshoot against the unfiltered setpoint.
+    pub overshoot: [f64; 3],
+    /// Steady-state error per axis [x, y, z] (m): |position − setpoint| averaged over the last
+    /// ~0.5 s (exponentially) of each hold of at least 3 s that follows a move; the largest.
+    pub steady_error: [f64; 3],
     /// Largest |z − z_d| before the first event (m).
     pub max_abs_z_error_before_events: f64,
     /// Time with at least one rotor at 0 or full command (s).
@@ -117,6 +174,7 @@ pub struct MetricsAccumulator {
     z_out_now: bool,
     theta_out_now: bool,
     theta_known: bool,
+    holds: [HoldTracker; 3],
 }
 
 impl MetricsAccumulator {
@@ -132,6 +190,8 @@ impl MetricsAccumulator {
                 rms_error: [0.0; 4],
                 max_abs_error: [0.0; 4],
                 final_error: [0.0; 4],
+                overshoot: [0.0; 3],
+                steady_error: [0.0; 3],
                 max_abs_z_error_before_events: 0.0,
                 saturation_time: 0.0,
                 max_tilt: 0.0,
@@ -146,6 +206,7 @@ impl MetricsAccumulator {
             z_out_now: false,
             theta_out_now: false,
             theta_known: false,
+            holds: [HoldTracker::default(); 3],
         }
     }
 
@@ -233,6 +294,14 @@ impl MetricsAccumulator {
             *mx = max(*mx, abs(v));
         }
         self.m.final_error = e;
+        let sp = sample.setpoint;
+        for (i, h) in self.holds.iter_mut().enumerate() {
+            let (x, target) = (
+                s.get(i).copied().unwrap_or(0.0),
+                sp.get(i).copied().unwrap_or(0.0),
+            );
+            h.sample(t, x, target, self.dt);
+        }
         self.m.steps += 1;
         let ez = e[2];
         if self.m.n_events == 0 {
@@ -279,10 +348,157 @@ impl MetricsAccumulator {
     /// The flight ended (or diverged) at time t.
     pub fn finish(&mut self, t: f64, diverged: bool) -> Metrics {
         self.close_window(t);
+        for (i, h) in self.holds.iter_mut().enumerate() {
+            h.close(t);
+            if let (Some(o), Some(st)) =
+                (self.m.overshoot.get_mut(i), self.m.steady_error.get_mut(i))
+            {
+                *o = h.overshoot;
+                *st = h.steady;
+            }
+        }
         self.m.duration = t;
         self.m.diverged = diverged;
         let n = self.m.steps.max(1) as f64;
         self.m.rms_error = self.sum_sq.map(|v| sqrt(v / n));
         self.m
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::control::ReferenceSample;
+    use crate::sim::{ControllerSnapshot, Sample};
+
+    fn sample(
+        t: f64,
+        x: f64,
+        z: f64,
+        z_ref: f64,
+        x_sp: f64,
+        theta_hat: f64,
+        theta_true: f64,
+    ) -> Sample {
+        let mut state = [0.0; 12];
+        state[X] = x;
+        state[Z] = z;
+        let mut reference = ReferenceSample::hold(x_sp, 0.0, z_ref, 0.0);
+        reference.x[0] = x_sp;
+        Sample {
+            t,
+            state,
+            reference,
+            setpoint: [x_sp, 0.0, z_ref, 0.0],
+            measurement: crate::control::Measurement::from_state(&state),
+            w: [0.5; 4],
+            w_applied: [0.5; 4],
+            controller: ControllerSnapshot {
+                theta_hat: [theta_hat; 4],
+                adapts: true,
+                ..ControllerSnapshot::default()
+            },
+            theta_true: [theta_true; 4],
+            payload_mass: 0.0,
+        }
+    }
+
+    #[test]
+    fn synthetic_dip_recovery_and_convergence() {
+        // z_ref = 1; after an event at t = 2 s, z dips as 1 − 0.1 sin(π(t−2)/2) for 2 s (largest
+        // drop 0.1 m at 1 s after), then is back at 1. |z − z_d| ≥ 0.02 while
+        // sin(π τ/2) ≥ 0.2, i.e. until τ = 2 − (2/π) asin(0.2) = 1.8718 s. θ̂ reaches its truth
+        // (within 2 %) at τ = 0.5 s.
+        let dt = 1e-3;
+        let mut acc = MetricsAccumulator::new(MetricsConfig::default(), dt);
+        for k in 0..6000 {
+            let t = k as f64 * dt;
+            if k == 2000 {
+                acc.event(t);
+            }
+            let tau = t - 2.0;
+            let z = if (0.0..2.0).contains(&tau) {
+                1.0 - 0.1 * (core::f64::consts::PI * tau / 2.0).sin()
+            } else {
+                1.0
+            };
+            let th = if tau < 0.0 {
+                7.0
+            } else if tau < 0.5 {
+                7.0 - 2.0 * tau / 0.5
+            } else {
+                5.0
+            };
+            acc.sample(&sample(
+                t,
+                0.0,
+                z,
+                1.0,
+                0.0,
+                th,
+                if tau < 0.0 { 7.0 } else { 5.0 },
+            ));
+        }
+        let m = acc.finish(6.0, false);
+        let e = m.events[0];
+        assert_eq!(m.n_events, 1);
+        assert!((e.max_drop - 0.1).abs() < 1e-9 && (e.t_max_drop - 1.0).abs() < 1e-9);
+        let want = 2.0 - 2.0 / core::f64::consts::PI * 0.2f64.asin();
+        assert!(
+            (e.recovery_time - want).abs() <= 1.5e-3,
+            "{} vs {want}",
+            e.recovery_time
+        );
+        // |θ̂ − 5| > 0.1 until 7 − 4τ ≤ 5.1, τ = 0.475 s.
+        assert!(
+            (e.theta1_settle_time - 0.475).abs() <= 1.5e-3,
+            "{}",
+            e.theta1_settle_time
+        );
+        assert!(e.max_rise.abs() < 1e-12);
+    }
+
+    #[test]
+    fn synthetic_overshoot_and_steady_error() {
+        // x setpoint ramps 0 → 1 over [1, 6] s and holds; x follows 0.5 s late, overshoots
+        // by 0.1 m as a decaying bump, and settles 0.02 m short.
+        let dt = 1e-3;
+        let mut acc = MetricsAccumulator::new(MetricsConfig::default(), dt);
+        for k in 0..15000 {
+            let t = k as f64 * dt;
+            let sp = ((t - 1.0) / 5.0).clamp(0.0, 1.0);
+            let lag = ((t - 1.5) / 5.0).clamp(0.0, 1.0);
+            let bump = if t > 6.5 {
+                0.12 * ((t - 6.5) * 2.0).sin().max(0.0) * (-(t - 6.5)).exp()
+            } else {
+                0.0
+            };
+            let settle = if t > 6.5 {
+                -0.02 * (1.0 - (-(t - 6.5) * 3.0).exp())
+            } else {
+                0.0
+            };
+            acc.sample(&sample(t, lag + bump + settle, 1.0, 1.0, sp, 1.0, 1.0));
+        }
+        let m = acc.finish(15.0, false);
+        // Largest of 0.12 sin(2τ) e^{−τ} − 0.02(1 − e^{−3τ}) over τ: found numerically below.
+        let mut best: f64 = 0.0;
+        for k in 0..100000 {
+            let tau = k as f64 * 1e-4;
+            best = best.max(
+                0.12 * (2.0 * tau).sin().max(0.0) * (-tau).exp()
+                    - 0.02 * (1.0 - (-3.0 * tau).exp()),
+            );
+        }
+        assert!(
+            (m.overshoot[0] - best).abs() < 1e-4,
+            "{} vs {best}",
+            m.overshoot[0]
+        );
+        assert!(
+            (m.steady_error[0] - 0.02).abs() < 1e-4,
+            "{}",
+            m.steady_error[0]
+        );
     }
 }
