@@ -515,6 +515,13 @@ pub fn metrics_dict<'py>(py: Python<'py>, m: &Metrics) -> PyResult<Bound<'py, Py
         }
         d.set_item(name, sub)?;
     }
+    for (name, arr) in [("overshoot", m.overshoot), ("steady_error", m.steady_error)] {
+        let sub = PyDict::new(py);
+        for (a, v) in ["x", "y", "z"].iter().zip(arr) {
+            sub.set_item(*a, v)?;
+        }
+        d.set_item(name, sub)?;
+    }
     d.set_item(
         "max_abs_z_error_before_events",
         m.max_abs_z_error_before_events,
