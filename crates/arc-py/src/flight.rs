@@ -528,6 +528,7 @@ pub fn metrics_dict<'py>(py: Python<'py>, m: &Metrics) -> PyResult<Bound<'py, Py
     )?;
     d.set_item("saturation_time", m.saturation_time)?;
     d.set_item("max_tilt", m.max_tilt)?;
+    d.set_item("command_rate_rms", m.command_rate_rms)?;
     d.set_item("max_command", m.max_command)?;
     d.set_item("rejected_steps", m.rejected_steps)?;
     d.set_item("diverged", m.diverged)?;

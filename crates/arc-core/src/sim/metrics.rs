@@ -151,6 +151,9 @@ pub struct Metrics {
     pub max_tilt: f64,
     /// Largest rotor command.
     pub max_command: f64,
+    /// RMS over the flight and the four rotors of the command rate (w_k − w_{k−1})/dt (1/s):
+    /// the control effort that sensor noise and stiff gains drive up.
+    pub command_rate_rms: f64,
     /// Periods in which the controller rejected its input.
     pub rejected_steps: u64,
     /// The state became non-finite or left the sane envelope and the flight was stopped.
@@ -175,6 +178,8 @@ pub struct MetricsAccumulator {
     theta_out_now: bool,
     theta_known: bool,
     holds: [HoldTracker; 3],
+    prev_w: Option<[f64; 4]>,
+    sum_rate_sq: f64,
 }
 
 impl MetricsAccumulator {
@@ -196,6 +201,7 @@ impl MetricsAccumulator {
                 saturation_time: 0.0,
                 max_tilt: 0.0,
                 max_command: 0.0,
+                command_rate_rms: 0.0,
                 rejected_steps: 0,
                 diverged: false,
                 n_events: 0,
@@ -207,6 +213,8 @@ impl MetricsAccumulator {
             theta_out_now: false,
             theta_known: false,
             holds: [HoldTracker::default(); 3],
+            prev_w: None,
+            sum_rate_sq: 0.0,
         }
     }
 
@@ -312,6 +320,13 @@ impl MetricsAccumulator {
             self.m.saturation_time += self.dt;
         }
         self.m.max_command = w.iter().fold(self.m.max_command, |a, v| max(a, *v));
+        if let Some(p) = self.prev_w {
+            for (a, b) in w.iter().zip(p) {
+                let r = (a - b) / self.dt;
+                self.sum_rate_sq += r * r;
+            }
+        }
+        self.prev_w = Some(*w);
         self.m.max_tilt = max(self.m.max_tilt, max(abs(s[PHI]), abs(s[THETA])));
         if rejected {
             self.m.rejected_steps += 1;
@@ -361,6 +376,8 @@ impl MetricsAccumulator {
         self.m.diverged = diverged;
         let n = self.m.steps.max(1) as f64;
         self.m.rms_error = self.sum_sq.map(|v| sqrt(v / n));
+        let rates = 4.0 * (self.m.steps.max(2) - 1) as f64;
+        self.m.command_rate_rms = sqrt(self.sum_rate_sq / rates);
         self.m
     }
 }
