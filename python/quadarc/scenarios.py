@@ -4,9 +4,20 @@ from __future__ import annotations
 
 from typing import Any, Callable
 
-from quadarc.scenario import At, AttachPayload, Channel, Event, Scenario, Step
+from quadarc.scenario import (
+    At,
+    AttachPayload,
+    Channel,
+    Event,
+    Ramp,
+    ReleasePayload,
+    Scenario,
+    Step,
+    Taut,
+    XBelow,
+)
 
-__all__ = ["get", "names", "paper_simulation"]
+__all__ = ["get", "names", "paper_experiment", "paper_simulation"]
 
 
 def paper_simulation(
@@ -40,9 +51,83 @@ def paper_simulation(
     )
 
 
+def paper_experiment(
+    *,
+    controller: str = "arc",
+    payload: float = 0.4,
+    wire_length: float = 0.6,
+    attach_offset: tuple[float, float, float] = (0.03, 0.0, -0.05),
+    floor_depth: float = 0.15,
+    climb: float = 1.0,
+    x_move: float = 1.0,
+    ramp_rate: float = 0.2,
+    t_climb: float = 1.0,
+    t_out: float = 8.0,
+    t_back: float = 18.0,
+    t_land: float = 28.0,
+    duration: float = 40.0,
+    sensing: dict[str, Any] | None = None,
+    ideal_sensing: bool = False,
+    rotor_lag: dict[str, Any] | None = None,
+    seed: int = 0,
+    tuned: bool = True,
+    **params: Any,
+) -> Scenario:
+    """The paper's experiment (Section IV, Figs 6-8), in simulation.
+
+    (1) At ``t_climb`` climb ``climb`` m, lifting a ``payload`` kg object midway: the object
+    rests on the real floor, ``floor_depth`` m below the vehicle's resting centre of mass, under
+    the attachment point ``attach_offset`` (body frame, m), on a thin wire of ``wire_length`` m.
+    While the wire is slack nothing is carried; once the attachment point is ``wire_length``
+    from the object, the object is carried as a rigid point mass ``wire_length`` below the
+    attachment point (no swing), so its weight twists the vehicle. With the defaults the wire
+    goes taut at z ≈ 0.5 m. (2) At ``t_out`` move +``x_move`` m in x on a bounded ramp of
+    ``ramp_rate`` m/s. (3) At ``t_back`` return, releasing the object when x passes the
+    midpoint. (4) At ``t_land`` descend to the start height and land. Setpoints pass through the
+    8th-order filter. QBall2-like sensing (``sensing`` overrides ``quadarc.sensing_defaults()``)
+    unless ``ideal_sensing``; ``rotor_lag`` (overrides of ``quadarc.rotor_lag_defaults()``) off
+    by default as in the paper. With ``tuned`` the controller starts from the gains of the fair
+    tuning procedure (``quadarc.tuning``; committed in data/tuned_gains.json); ``params``
+    override controller parameters on top.
+    """
+    ax, ay, az = (float(v) for v in attach_offset)
+    anchor = (ax, ay, -float(floor_depth))
+    carried_at = (ax, ay, az - float(wire_length))
+    release_x = x_move / 2.0
+    ctrl: dict[str, Any] = {}
+    if tuned:
+        from quadarc.tuning import tuned_gains
+
+        ctrl.update(tuned_gains()[controller]["params"])
+    ctrl.update(params)
+    return Scenario(
+        name=f"paper-experiment-{controller}",
+        description=(
+            f"climb {climb} m lifting {payload} kg on a {wire_length} m wire, +{x_move} m in x at "
+            f"{ramp_rate} m/s, back releasing it midway, land; {controller.upper()}, "
+            f"{'ideal' if ideal_sensing else 'QBall2-like'} sensing"
+        ),
+        duration=duration,
+        z=Channel(0.0, (Step(t_climb, climb), Step(t_land, 0.0))),
+        x=Channel(0.0, (Ramp(t_out, x_move, ramp_rate), Ramp(t_back, 0.0, ramp_rate))),
+        events=(
+            Event(Taut(offset=(ax, ay, az), anchor=anchor, length=float(wire_length)), AttachPayload(payload, carried_at)),
+            Event(XBelow(release_x), ReleasePayload(), not_before=t_back),
+        ),
+        controller=controller,
+        controller_params=ctrl,
+        sensing=None if ideal_sensing else dict(sensing or {}),
+        rotor_lag=None if rotor_lag is None else dict(rotor_lag),
+        seed=seed,
+    )
+
+
 _REGISTRY: dict[str, Callable[..., Scenario]] = {
     "paper-simulation": paper_simulation,
     "paper-simulation-no-adaptation": lambda **kw: paper_simulation(adaptation=False, **kw),
+    "paper-experiment": paper_experiment,
+    "paper-experiment-pid": lambda **kw: paper_experiment(controller="pid", **kw),
+    "paper-experiment-rotor-lag": lambda **kw: paper_experiment(rotor_lag={}, **kw),
 }
 
 
