@@ -22,12 +22,18 @@ def test_list_names_the_builtin_scenarios():
 def test_reproduce_writes_figures_and_tables(tmp_path):
     assert cli.main(["reproduce", "--out", str(tmp_path)]) == 0
     for name in ["fig4_paper_simulation_altitude.png", "fig5_paper_simulation_theta1.png",
-                 "paper_simulation_metrics.md", "paper_simulation_metrics.csv", "paper_simulation_metrics.json"]:
+                 "paper_simulation_metrics.md", "paper_simulation_metrics.csv", "paper_simulation_metrics.json",
+                 "fig6_experiment_z.png", "fig7_experiment_theta1.png", "fig8_experiment_x.png",
+                 "experiment_metrics.md", "experiment_metrics.csv", "experiment_metrics.json",
+                 "sensitivity.md", "fig_sensitivity_pid_altitude.png", "report.md"]:
         assert (tmp_path / name).stat().st_size > 0, name
     table = json.loads((tmp_path / "paper_simulation_metrics.json").read_text())
     arc = table["ARC (Table I)"]["events"][0]
     assert arc["max_drop"] == pytest.approx(0.1462, rel=0.01)
     assert (tmp_path / "fig4_paper_simulation_altitude.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    exp = json.loads((tmp_path / "experiment_metrics.json").read_text())
+    assert set(exp) >= {"ARC", "PID"} and len(exp["ARC"]["events"]) == 2
+    assert "ranking" in (tmp_path / "sensitivity.md").read_text()
 
 
 def test_run_a_scenario_with_a_payload(tmp_path):
@@ -42,3 +48,16 @@ def test_bad_arguments_exit_non_zero_with_a_message(args, tmp_path):
     p = run(*args, *(["--out", str(tmp_path)] if args and args[0] == "run" else []))
     assert p.returncode != 0
     assert "error" in p.stderr.lower() or "usage" in p.stderr.lower()
+
+
+def test_run_a_toml_file_with_another_controller_and_seed(tmp_path):
+    f = tmp_path / "s.toml"
+    f.write_text('base = "paper-experiment"\nduration = 10.0\n')
+    assert cli.main(["run", str(f), "--controller", "pid", "--seed", "5", "--out", str(tmp_path)]) == 0
+    meta = json.loads((tmp_path / "paper-experiment-arc-as-pid.json").read_text())
+    assert meta["info"]["controller"] == "pid"
+
+
+def test_help_is_there():
+    p = run("run", "--help")
+    assert p.returncode == 0 and "TOML" in p.stdout

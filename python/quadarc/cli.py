@@ -1,21 +1,24 @@
 """The ``quadarc`` command line.
 
     quadarc reproduce [--out DIR]     the paper's simulation into figures and a metrics table
-    quadarc run SCENARIO [options]    fly one built-in scenario and write its result
+    quadarc run SCENARIO [options]    fly one scenario (built-in name or TOML file)
+    quadarc tune [--out FILE]         re-run the fair tuning of both controllers
     quadarc list                      the built-in scenarios
 """
 
 from __future__ import annotations
 
 import argparse
+import inspect
 import sys
 import time
 from pathlib import Path
-from typing import Sequence
+from typing import Any, Sequence
 
 from quadarc import scenarios
-from quadarc.report import to_markdown, write_tables
-from quadarc.result import FlightResult
+from quadarc.report import COLUMNS, EXPERIMENT_COLUMNS, to_markdown, write_tables
+from quadarc.scenario import Scenario
+from quadarc.scenario_file import load_scenario
 from quadarc.simulate import simulate
 
 
@@ -30,55 +33,69 @@ def _progress(i: int, n: int, label: str, t0: float) -> None:
 
 
 def cmd_reproduce(args: argparse.Namespace) -> int:
-    from quadarc import plotting
+    from quadarc.experiment import reproduce
 
-    out = Path(args.out)
-    out.mkdir(parents=True, exist_ok=True)
-    flights = {
-        "ARC (Table I)": scenarios.get("paper-simulation"),
-        "ARC, adaptation off (Γ = 0)": scenarios.get("paper-simulation-no-adaptation"),
-    }
-    results: dict[str, FlightResult] = {}
     t0 = time.perf_counter()
-    for i, (label, sc) in enumerate(flights.items()):
-        _progress(i, len(flights), label, t0)
-        results[label] = simulate(sc)
-    _progress(len(flights), len(flights), "done", t0)
-    written = [
-        plotting.paper_figure_altitude(
-            results, out / "fig4_paper_simulation_altitude.png",
-            "Paper simulation (Fig. 4): 1 m step, +0.4 kg at 15 s, ideal sensing"),
-        plotting.paper_figure_theta(
-            {k: v for k, v in results.items() if "off" not in k}, out / "fig5_paper_simulation_theta1.png",
-            r"Paper simulation (Fig. 5): adaptation of $\theta_1$"),
-    ]
-    written += write_tables(results, out / "paper_simulation_metrics")
-    for label, r in results.items():
-        slug = "arc" if "off" not in label else "arc_no_adaptation"
-        written.append(r.save(out / "runs" / f"paper_simulation_{slug}"))
-    print(to_markdown(results))
+    rep = reproduce(Path(args.out), progress=lambda i, n, label: _progress(i, n, label, t0), seed=args.seed)
+    print(rep.summary)
     print("wrote:")
-    for p in written:
+    for p in rep.written:
         print(f"  {p}")
     return 0
 
 
+def _scenario_for_run(args: argparse.Namespace) -> Scenario:
+    name = args.scenario
+    if name.endswith(".toml") or Path(name).is_file():
+        sc = load_scenario(name)
+        if args.payload is not None:
+            raise ValueError("--payload applies to built-in scenarios; set the payload in the scenario file")
+        if args.controller is not None and args.controller != sc.controller:
+            # The file's controller parameters belong to its controller: the other starts from its defaults.
+            sc = sc.replace(controller=args.controller, controller_params={}, name=f"{sc.name}-as-{args.controller}")
+    else:
+        kwargs: dict[str, Any] = {}
+        if args.payload is not None:
+            kwargs["payload"] = args.payload
+        builder_takes_controller = "controller" in inspect.signature(scenarios.builder(name)).parameters
+        if args.controller is not None and builder_takes_controller:
+            kwargs["controller"] = args.controller
+        sc = scenarios.get(name, **kwargs)
+        if args.controller is not None and not builder_takes_controller and args.controller != sc.controller:
+            sc = sc.replace(controller=args.controller, controller_params={})
+    if args.seed is not None:
+        sc = sc.replace(seed=args.seed)
+    return sc
+
+
 def cmd_run(args: argparse.Namespace) -> int:
-    overrides = {}
-    if args.payload is not None:
-        overrides["payload"] = args.payload
-    sc = scenarios.get(args.scenario, **overrides)
+    sc = _scenario_for_run(args)
     r = simulate(sc)
     out = Path(args.out)
     stem = out / sc.name
-    paths = [r.save(stem), *write_tables({sc.name: r}, out / f"{sc.name}_metrics")]
+    # Two or more events read as pick-up and drop (the experiment's table); else one event.
+    columns = EXPERIMENT_COLUMNS if len(sc.events) >= 2 else COLUMNS
+    paths = [r.save(stem), *write_tables({sc.name: r}, out / f"{sc.name}_metrics", columns)]
     fig = r.plot("overview")
     fig.savefig(out / f"{sc.name}.png", dpi=120)
     paths.append(out / f"{sc.name}.png")
-    print(to_markdown({sc.name: r}))
+    print(to_markdown({sc.name: r}, columns))
     print("wrote:")
     for p in paths:
         print(f"  {p}")
+    return 0
+
+
+def cmd_tune(args: argparse.Namespace) -> int:
+    from quadarc import tuning
+
+    result = tuning.tune()
+    path = tuning.write(result, args.out)
+    for k in ("arc", "pid"):
+        r = result[k]
+        print(f"{k}: poles {[round(v, 4) for v in r['poles']]}, cost {r['cost']:.5f} "
+              f"(defaults {r['cost_at_defaults']:.5f}), {r['flights']} flights")
+    print(f"wrote: {path}")
     return 0
 
 
@@ -93,12 +110,21 @@ def build_parser() -> argparse.ArgumentParser:
     sub = p.add_subparsers(dest="command", required=True, metavar="COMMAND")
     r = sub.add_parser("reproduce", help="fly the paper's scenarios and write figures and a metrics table")
     r.add_argument("--out", default="out", help="output directory (default: out)")
+    r.add_argument("--seed", type=int, default=0, help="sensor-noise seed of the experiment (default: 0)")
     r.set_defaults(func=cmd_reproduce)
-    run = sub.add_parser("run", help="fly one built-in scenario (see 'quadarc list')")
-    run.add_argument("scenario", help="a built-in scenario name")
-    run.add_argument("--payload", type=float, help="payload mass in kg")
+    run = sub.add_parser("run", help="fly one scenario: a built-in name (see 'quadarc list') or a TOML file",
+                         description="Fly one scenario and write its logs (.npz), metrics (.json, .md, .csv) and an "
+                                     "overview figure. SCENARIO is a built-in name or a TOML file (see the docstring of "
+                                     "quadarc.scenario_file for the schema).")
+    run.add_argument("scenario", metavar="SCENARIO", help="a built-in scenario name or a .toml file")
+    run.add_argument("--controller", choices=("arc", "pid"), help="fly this controller instead")
+    run.add_argument("--payload", type=float, help="payload mass in kg (built-in scenarios)")
+    run.add_argument("--seed", type=int, help="sensor-noise seed")
     run.add_argument("--out", default="out", help="output directory (default: out)")
     run.set_defaults(func=cmd_run)
+    tn = sub.add_parser("tune", help="re-run the fair tuning of both controllers (see quadarc.tuning)")
+    tn.add_argument("--out", default="tuned_gains.json", help="where to write the result (default: tuned_gains.json)")
+    tn.set_defaults(func=cmd_tune)
     ls = sub.add_parser("list", help="list the built-in scenarios")
     ls.set_defaults(func=cmd_list)
     return p
@@ -109,7 +135,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     args = parser.parse_args(argv)
     try:
         return int(args.func(args))
-    except (ValueError, TypeError) as e:
+    except (ValueError, TypeError, OSError) as e:
         print(f"quadarc: error: {e}", file=sys.stderr)
         return 2
 

@@ -120,3 +120,47 @@ def paper_figure_theta(results: Mapping[str, "FlightResult"], path: Path, title:
     fig.savefig(path, dpi=130)
     plt.close(fig)
     return path
+
+
+def experiment_figure(results: Mapping[str, "FlightResult"], channel: str, path: Path, title: str) -> Path:
+    """Figs 6 and 8 of the paper: z or x of several controllers on one flight, with the filtered
+    reference; lift-off and release marked."""
+    plt = _plt()
+    if channel not in ("z", "x"):
+        raise ValueError(f"channel must be 'z' or 'x', got {channel!r}")
+    fig, ax = plt.subplots(figsize=(9, 4))
+    first = next(iter(results.values()))
+    ax.plot(first.t, first.series(f"{channel}_ref"), "k--", lw=1, label=f"reference ${channel}_d$ (8th-order filter)")
+    for label, r in results.items():
+        ax.plot(r.t, r.series(channel), lw=1.3, label=label)
+    names = ["lift-off", "release"]
+    for i, t in enumerate(_event_times(first)):
+        ax.axvline(t, color="0.5", lw=0.8, ls=":")
+        ax.text(t, ax.get_ylim()[1], f" {names[i] if i < 2 else 'event'}", va="top", fontsize="small", color="0.3")
+    ax.set_xlabel("time (s)")
+    ax.set_ylabel(f"{channel} (m)")
+    ax.set_title(title)
+    ax.grid(alpha=0.3)
+    ax.legend(loc="best", fontsize="small")
+    fig.tight_layout()
+    fig.savefig(path, dpi=130)
+    plt.close(fig)
+    return path
+
+
+def sensitivity_figure(factors: Any, pid: Mapping[str, Any], arc: Mapping[str, float], path: Path, title: str) -> Path:
+    """Drifts of the PID against its altitude-bandwidth factor, with ARC's as lines."""
+    plt = _plt()
+    fig, ax = plt.subplots(figsize=(7, 4))
+    for key, label, colour in (("lift", "z drop at lift-off", "C0"), ("release", "upward drift at release", "C1")):
+        ax.plot(factors, pid[key], "o-", color=colour, label=f"PID: {label}")
+        ax.axhline(arc[key], color=colour, ls="--", label=f"ARC: {label}")
+    ax.set_xlabel("PID altitude bandwidth / tuned value")
+    ax.set_ylabel("drift (m)")
+    ax.set_title(title)
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize="small")
+    fig.tight_layout()
+    fig.savefig(path, dpi=130)
+    plt.close(fig)
+    return path

@@ -11,9 +11,10 @@ from typing import Any, Mapping, Sequence
 
 from quadarc.result import FlightResult, _to_json
 
-__all__ = ["metrics_rows", "to_markdown", "to_csv", "write_tables"]
+__all__ = ["COLUMNS", "EXPERIMENT_COLUMNS", "markdown_table", "metrics_rows", "to_markdown", "to_csv", "write_tables"]
 
-#: (column title, function of the metrics dict); times after the first event.
+#: Columns of the paper-simulation table: (title, function of the metrics dict); times are
+#: seconds after the (first) event.
 COLUMNS: Sequence[tuple[str, Any]] = (
     ("max dip after event (m)", lambda m: _ev(m, 0, "max_drop")),
     ("dip at (s after)", lambda m: _ev(m, 0, "t_max_drop")),
@@ -26,6 +27,24 @@ COLUMNS: Sequence[tuple[str, Any]] = (
     ("RMS x error (m)", lambda m: m["rms_error"]["x"]),
     ("rotor saturation (s)", lambda m: m["saturation_time"]),
     ("max rotor command", lambda m: m["max_command"]),
+)
+
+
+#: Columns of the experiment table: event 0 is the lift-off, event 1 the release.
+EXPERIMENT_COLUMNS: Sequence[tuple[str, Any]] = (
+    ("largest z drop at lift-off (m)", lambda m: _ev(m, 0, "max_drop")),
+    ("largest upward drift at release (m)", lambda m: _ev(m, 1, "max_rise")),
+    ("lift-off recovery to ±2 cm (s)", lambda m: _ev(m, 0, "recovery_time")),
+    ("release recovery to ±2 cm (s)", lambda m: _ev(m, 1, "recovery_time")),
+    ("largest xy drift after lift-off (m)", lambda m: _ev(m, 0, "max_xy_drift")),
+    ("x overshoot (m)", lambda m: m["overshoot"]["x"]),
+    ("x steady-state error (m)", lambda m: m["steady_error"]["x"]),
+    ("RMS x error (m)", lambda m: m["rms_error"]["x"]),
+    ("RMS y error (m)", lambda m: m["rms_error"]["y"]),
+    ("RMS z error (m)", lambda m: m["rms_error"]["z"]),
+    ("rotor saturation (s)", lambda m: m["saturation_time"]),
+    ("RMS command rate (1/s)", lambda m: m["command_rate_rms"]),
+    ("max tilt (rad)", lambda m: m["max_tilt"]),
 )
 
 
@@ -46,33 +65,40 @@ def _fmt(v: Any) -> str:
     return str(v)
 
 
-def metrics_rows(results: Mapping[str, FlightResult]) -> list[list[Any]]:
+Columns = Sequence[tuple[str, Any]]
+
+
+def metrics_rows(results: Mapping[str, FlightResult], columns: Columns = COLUMNS) -> list[list[Any]]:
     """One row per flight: label, then each column's value."""
-    return [[label] + [f(r.metrics) for _, f in COLUMNS] for label, r in results.items()]
+    return [[label] + [f(r.metrics) for _, f in columns] for label, r in results.items()]
 
 
-def to_markdown(results: Mapping[str, FlightResult]) -> str:
-    head = ["flight"] + [c for c, _ in COLUMNS]
+def markdown_table(head: Sequence[str], rows: Sequence[Sequence[Any]]) -> str:
+    """A Markdown table of formatted values."""
     lines = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
-    for row in metrics_rows(results):
+    for row in rows:
         lines.append("| " + " | ".join(_fmt(v) for v in row) + " |")
     return "\n".join(lines) + "\n"
 
 
-def to_csv(results: Mapping[str, FlightResult]) -> str:
+def to_markdown(results: Mapping[str, FlightResult], columns: Columns = COLUMNS) -> str:
+    return markdown_table(["flight"] + [c for c, _ in columns], metrics_rows(results, columns))
+
+
+def to_csv(results: Mapping[str, FlightResult], columns: Columns = COLUMNS) -> str:
     buf = io.StringIO()
     w = csv.writer(buf)
-    w.writerow(["flight"] + [c for c, _ in COLUMNS])
-    for row in metrics_rows(results):
+    w.writerow(["flight"] + [c for c, _ in columns])
+    for row in metrics_rows(results, columns):
         w.writerow(row)
     return buf.getvalue()
 
 
-def write_tables(results: Mapping[str, FlightResult], stem: Path) -> list[Path]:
+def write_tables(results: Mapping[str, FlightResult], stem: Path, columns: Columns = COLUMNS) -> list[Path]:
     """Write stem.md, stem.csv and stem.json (the full metrics of every flight)."""
     stem.parent.mkdir(parents=True, exist_ok=True)
     md, cs, js = stem.with_suffix(".md"), stem.with_suffix(".csv"), stem.with_suffix(".json")
-    md.write_text(to_markdown(results))
-    cs.write_text(to_csv(results))
+    md.write_text(to_markdown(results, columns))
+    cs.write_text(to_csv(results, columns))
     js.write_text(json.dumps({k: _to_json(r.metrics) for k, r in results.items()}, indent=2, sort_keys=True))
     return [md, cs, js]

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import inspect
 from typing import Any, Callable
 
 from quadarc.scenario import (
@@ -17,7 +18,7 @@ from quadarc.scenario import (
     XBelow,
 )
 
-__all__ = ["get", "names", "paper_experiment", "paper_simulation"]
+__all__ = ["builder", "get", "names", "paper_experiment", "paper_simulation"]
 
 
 def paper_simulation(
@@ -122,24 +123,41 @@ def paper_experiment(
     )
 
 
-_REGISTRY: dict[str, Callable[..., Scenario]] = {
+def _variant(base: Callable[..., Scenario], **fixed: Any) -> Callable[..., Scenario]:
+    def build(**kw: Any) -> Scenario:
+        return base(**{**fixed, **kw})
+
+    build.__signature__ = inspect.signature(base)  # type: ignore[attr-defined]
+    build.__doc__ = base.__doc__
+    return build
+
+
+_BUILDERS: dict[str, Callable[..., Scenario]] = {
     "paper-simulation": paper_simulation,
-    "paper-simulation-no-adaptation": lambda **kw: paper_simulation(adaptation=False, **kw),
+    "paper-simulation-no-adaptation": _variant(paper_simulation, adaptation=False),
     "paper-experiment": paper_experiment,
-    "paper-experiment-pid": lambda **kw: paper_experiment(controller="pid", **kw),
-    "paper-experiment-rotor-lag": lambda **kw: paper_experiment(rotor_lag={}, **kw),
+    "paper-experiment-pid": _variant(paper_experiment, controller="pid"),
+    "paper-experiment-rotor-lag": _variant(paper_experiment, rotor_lag={}),
 }
 
 
 def names() -> list[str]:
     """Names of the built-in scenarios."""
-    return sorted(_REGISTRY)
+    return sorted(_BUILDERS)
+
+
+def builder(name: str) -> Callable[..., Scenario]:
+    """The function that builds the built-in scenario ``name``."""
+    try:
+        return _BUILDERS[name]
+    except KeyError:
+        raise ValueError(f"unknown scenario {name!r}; built-in scenarios: {', '.join(names())}") from None
 
 
 def get(name: str, **overrides: Any) -> Scenario:
     """The built-in scenario ``name``; keyword arguments go to its builder."""
+    b = builder(name)
     try:
-        builder = _REGISTRY[name]
-    except KeyError:
-        raise ValueError(f"unknown scenario {name!r}; built-in scenarios: {', '.join(names())}") from None
-    return builder(**overrides)
+        return b(**overrides)
+    except TypeError as e:
+        raise ValueError(f"scenario {name!r}: {e}") from None

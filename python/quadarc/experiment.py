@@ -1,0 +1,139 @@
+"""The reproduction: the paper's simulation and experiment, both controllers on the same
+flights and noise, variants, and the sensitivity of the ARC-vs-PID ranking to the PID's
+altitude stiffness. ``reproduce(out)`` writes the figures and tables; ``quadarc reproduce``
+calls it."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, Callable
+
+from quadarc import plotting, scenarios
+from quadarc.report import EXPERIMENT_COLUMNS, _ev, markdown_table, to_markdown, write_tables
+from quadarc.result import FlightResult
+from quadarc.scenario import Scenario
+from quadarc.simulate import simulate
+from quadarc.tuning import pid_params, tuned_gains
+
+__all__ = ["SENSITIVITY_FACTORS", "Reproduction", "reproduce"]
+
+#: Factors on the tuned PID's altitude pole λ_z (kpz = 3λ², kiz = λ³, kdz = 3λ).
+SENSITIVITY_FACTORS = (0.3, 0.35, 0.4, 0.5, 0.75, 1.0, 1.25, 1.5)
+
+#: A flight whose tilt exceeds this (rad) has lost control: its drifts measure a crash.
+LOST_CONTROL_TILT = 0.5
+
+Progress = Callable[[int, int, str], None]
+
+
+@dataclass
+class Reproduction:
+    """What ``reproduce`` wrote, and the markdown summary it printed."""
+
+    written: list[Path] = field(default_factory=list)
+    summary: str = ""
+
+
+def _flights(items: dict[str, Scenario], progress: Progress | None, done: list[int], total: int) -> dict[str, FlightResult]:
+    out = {}
+    for label, sc in items.items():
+        if progress:
+            progress(done[0], total, label)
+        out[label] = simulate(sc)
+        done[0] += 1
+    return out
+
+
+def _pid_with_altitude_factor(factor: float) -> dict[str, float]:
+    lam_z, omega_a, lam_xy = tuned_gains()["pid"]["poles"]
+    return pid_params(lam_z * factor, omega_a, lam_xy)
+
+
+def reproduce(out: Path, progress: Progress | None = None, seed: int = 0) -> Reproduction:
+    out.mkdir(parents=True, exist_ok=True)
+    rep = Reproduction()
+    exp = scenarios.paper_experiment
+    groups: dict[str, dict[str, Scenario]] = {
+        "sim": {
+            "ARC (Table I)": scenarios.get("paper-simulation"),
+            "ARC, adaptation off (Γ = 0)": scenarios.get("paper-simulation-no-adaptation"),
+            "PID (altitude poles at −2)": scenarios.get("paper-simulation").replace(controller="pid", name="paper-simulation-pid"),
+        },
+        "exp": {"ARC": exp(controller="arc", seed=seed), "PID": exp(controller="pid", seed=seed)},
+        "untuned": {
+            "PID, untuned (poles at −2, note §10)": exp(controller="pid", tuned=False, seed=seed),
+        },
+        "variants": {
+            "ARC, ideal sensing": exp(controller="arc", ideal_sensing=True),
+            "PID, ideal sensing": exp(controller="pid", ideal_sensing=True),
+            "ARC, rotor lag 40 ms": exp(controller="arc", rotor_lag={}, seed=seed),
+            "PID, rotor lag 40 ms": exp(controller="pid", rotor_lag={}, seed=seed),
+            "ARC, mocap noise 0.5 mm": exp(controller="arc", sensing={"mocap_position_noise": 5e-4}, seed=seed),
+            "PID, mocap noise 0.5 mm": exp(controller="pid", sensing={"mocap_position_noise": 5e-4}, seed=seed),
+        },
+        "sens": {f"PID ×{f:g}": exp(controller="pid", seed=seed, **_pid_with_altitude_factor(f)) for f in SENSITIVITY_FACTORS},
+    }
+    total = sum(len(g) for g in groups.values())
+    done = [0]
+    res = {k: _flights(g, progress, done, total) for k, g in groups.items()}
+    if progress:
+        progress(total, total, "figures and tables")
+
+    sim, ex, var, sens = res["sim"], res["exp"], {**res["untuned"], **res["variants"]}, res["sens"]
+    w = rep.written
+    w.append(plotting.paper_figure_altitude({k: v for k, v in sim.items() if "PID" not in k},
+             out / "fig4_paper_simulation_altitude.png", "Paper simulation (Fig. 4): 1 m step, +0.4 kg at 15 s, ideal sensing"))
+    w.append(plotting.paper_figure_theta({"ARC (Table I)": sim["ARC (Table I)"]}, out / "fig5_paper_simulation_theta1.png",
+             r"Paper simulation (Fig. 5): adaptation of $\theta_1$"))
+    w += write_tables(sim, out / "paper_simulation_metrics")
+    w.append(plotting.experiment_figure(ex, "z", out / "fig6_experiment_z.png",
+             "Experiment (Fig. 6): climb lifting 0.4 kg, +1 m in x, return dropping it, land"))
+    w.append(plotting.paper_figure_theta({"ARC": ex["ARC"]}, out / "fig7_experiment_theta1.png",
+             r"Experiment (Fig. 7): $\hat\theta_1$ through lift-off and release"))
+    w.append(plotting.experiment_figure(ex, "x", out / "fig8_experiment_x.png", "Experiment (Fig. 8): motion in x"))
+    w += write_tables({**ex, **var}, out / "experiment_metrics", EXPERIMENT_COLUMNS)
+
+    # Sensitivity of the ranking to the PID's altitude stiffness.
+    arc = ex["ARC"].metrics
+    arc_d = {"lift": _ev(arc, 0, "max_drop"), "release": _ev(arc, 1, "max_rise")}
+    lam_z = tuned_gains()["pid"]["poles"][0]
+    rows, pid_d = [], {"lift": [], "release": []}
+    for f, r in zip(SENSITIVITY_FACTORS, sens.values()):
+        lift, rel = _ev(r.metrics, 0, "max_drop"), _ev(r.metrics, 1, "max_rise")
+        pid_d["lift"].append(lift)
+        pid_d["release"].append(rel)
+        lost = r.metrics["max_tilt"] > LOST_CONTROL_TILT
+        rows.append([f, f * lam_z, lift, arc_d["lift"], "ARC" if arc_d["lift"] < lift else "PID",
+                     rel, arc_d["release"], "ARC" if arc_d["release"] < rel else "PID", r.metrics["saturation_time"],
+                     r.metrics["max_tilt"], "lost control" if lost else "flies"])
+    head = ["factor", "PID λ_z (rad/s)", "PID lift-off drop (m)", "ARC lift-off drop (m)", "smaller",
+            "PID release drift (m)", "ARC release drift (m)", "smaller", "PID saturation (s)", "PID max tilt (rad)", "PID"]
+    sens_md = markdown_table(head, rows)
+    flips = [f"{a[0]:g}→{b[0]:g}" for a, b in zip(rows, rows[1:]) if a[7] != b[7]]
+    sens_md += ("\nThe release-drift ranking flips between factors " + ", ".join(flips) + " of the tuned λ_z = "
+                f"{lam_z:.3g} rad/s.\n") if flips else "\nThe release-drift ranking does not flip over these factors.\n"
+    lost_rows = [f"{r[0]:g}" for r in rows if r[10] == "lost control"]
+    if lost_rows:
+        sens_md += (f"At factor(s) {', '.join(lost_rows)} the PID loses control (tilt above {LOST_CONTROL_TILT} rad): "
+                    "its drifts there measure a crash, not a drift.\n")
+    (out / "sensitivity.md").write_text(sens_md)
+    w.append(out / "sensitivity.md")
+    w.append(plotting.sensitivity_figure(list(SENSITIVITY_FACTORS), pid_d, arc_d, out / "fig_sensitivity_pid_altitude.png",
+             "Ranking against the PID's altitude stiffness (experiment)"))
+    for group in res.values():
+        for label, r in group.items():
+            slug = "".join(c if c.isalnum() else "_" for c in label.lower()).strip("_")
+            w.append(r.save(out / "runs" / f"{r.name}__{slug}"))
+
+    rep.summary = (
+        "## Paper simulation (ideal sensing)\n\n" + to_markdown(sim)
+        + "\n## Paper experiment in simulation (QBall2-like sensing, seed %d)\n\n" % seed
+        + to_markdown({**ex, **var}, EXPERIMENT_COLUMNS)
+        + "\n## Sensitivity to the PID's altitude stiffness\n\n" + sens_md
+    )
+    (out / "report.md").write_text("# quadarc reproduction\n\n" + rep.summary)
+    w.append(out / "report.md")
+    return rep
+
+
