@@ -11,9 +11,9 @@ by the same procedure on the nominal vehicle without payload:
 - effort bound: the RMS command rate (metric ``command_rate_rms``, 1/s) may not exceed 1.2 times
   what ARC with its Table I gains and the default outer loop uses on the same flight, the same
   bound for both, so neither buys tracking with more actuator activity than the other allows;
-  no rotor saturation;
-  the bound enters as the penalty 10·max(0, rate/bound − 1) + 10·saturation_time, a diverged
-  flight costs 1000;
+  rotor saturation for at most 50 ms in all (a single control period at 0 during the landing
+  must not make the cost jump); the bounds enter as the penalty 10·max(0, rate/bound − 1) +
+  10·max(0, saturation_time − 0.05 s); a diverged flight costs 1000;
 - parametrisation by pole locations, in log space: the outer loop by its triple pole λ_xy
   (kp = 3λ²/g, ki = λ³/g, kd = 3λ/g); the PID's altitude loop by its triple pole λ_z
   (kpz = 3λ², kiz = λ³, kdz = 3λ) and its attitude loop by ω_a (kpa = ω², kda = 2ω, kia = 0.2ω²);
@@ -72,6 +72,9 @@ def _flight_metrics(controller: str, params: Mapping[str, float]) -> dict[str, A
     return simulate(sc, log=False).metrics
 
 
+#: Rotor saturation (s) the tuning flight may show without penalty.
+SATURATION_ALLOWANCE = 0.05
+
 #: The effort bound as a multiple of ARC's command rate with its default gains.
 EFFORT_MARGIN = 1.2
 
@@ -88,7 +91,7 @@ def cost(metrics: Mapping[str, Any], bound: float) -> float:
     rms = metrics["rms_error"]
     j = rms["x"] + rms["y"] + rms["z"]
     j += 10.0 * max(0.0, metrics["command_rate_rms"] / bound - 1.0)
-    j += 10.0 * metrics["saturation_time"]
+    j += 10.0 * max(0.0, metrics["saturation_time"] - SATURATION_ALLOWANCE)
     return float(j)
 
 
