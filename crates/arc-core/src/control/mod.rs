@@ -9,6 +9,7 @@ pub mod mixer;
 pub mod outer;
 pub mod pid;
 pub mod projection;
+pub mod supervisor;
 
 use crate::plant::kinematics::euler_rates;
 pub use crate::reference::ReferenceSample;
@@ -81,4 +82,10 @@ pub mod flags {
     pub const THETA_AT_BOUND: u32 = 1 << 6;
     /// An adaptation update was not finite and was discarded.
     pub const ADAPTATION_REJECTED: u32 = 1 << 7;
+    /// Position and velocity were missing; the last valid ones were used, adaptation frozen.
+    pub const MEASUREMENT_HELD: u32 = 1 << 8;
+    /// Measurements missing for longer than the hold timeout: failsafe descent.
+    pub const FAILSAFE_DESCENT: u32 = 1 << 9;
+    /// The land detector says landed: adaptation and integrators frozen.
+    pub const LANDED: u32 = 1 << 10;
 }

@@ -9,6 +9,7 @@ pub mod kinematics;
 pub mod payload;
 pub mod rk4;
 pub mod rotors;
+pub mod wind;
 
 use nalgebra::{Matrix3, Vector3};
 
@@ -37,6 +38,7 @@ pub struct Plant {
     ground: bool,
     substeps: u32,
     disturbance: Disturbance,
+    wind: Disturbance,
     efficiency: [f64; 4],
     // Derived from vehicle + payload whenever either changes, never per step.
     mass: f64,
@@ -60,6 +62,7 @@ impl Plant {
             ground: true,
             substeps,
             disturbance: Disturbance::default(),
+            wind: Disturbance::default(),
             efficiency: [1.0; 4],
             mass: vehicle.mass(),
             inertia: vehicle.inertia(),
@@ -158,6 +161,16 @@ impl Plant {
         Ok(())
     }
 
+    /// Set the wind's force and moment (kept apart from [`Plant::set_disturbance`] so that a
+    /// wind model and scripted disturbances add up); every component must be finite.
+    pub fn set_wind(&mut self, d: Disturbance) -> Result<(), Error> {
+        for v in d.force.iter().chain(d.torque.iter()) {
+            finite("wind", *v)?;
+        }
+        self.wind = d;
+        Ok(())
+    }
+
     /// Set each rotor's thrust efficiency, in [0, 1] (a rotor fault scales its thrust and torque).
     pub fn set_rotor_efficiency(&mut self, e: [f64; 4]) -> Result<(), Error> {
         for v in e {
@@ -199,9 +212,9 @@ impl Plant {
         let col3 = Vector3::new(st * cp + sf * ct * sp, st * sp - sf * ct * cp, cf * ct);
         let row3 = Vector3::new(-cf * st, sf, cf * ct);
         let inv_m = 1.0 / self.mass;
-        let a = col3 * (wr.thrust * inv_m) + self.disturbance.force * inv_m;
+        let a = col3 * (wr.thrust * inv_m) + (self.disturbance.force + self.wind.force) * inv_m;
         let w = Vector3::new(s[P], s[Q], s[R]);
-        let mut tau = wr.torque + self.disturbance.torque;
+        let mut tau = wr.torque + self.disturbance.torque + self.wind.torque;
         if let Some(p) = &self.payload {
             tau += p.weight_moment(row3, g);
         }
@@ -241,7 +254,7 @@ impl Plant {
     /// [`Plant::step`] for an already computed rotor wrench and a validated dt.
     pub(crate) fn step_with(&self, s: &State, wr: &Wrench, dt: f64) -> State {
         let h = dt / self.substeps as f64;
-        let lift = wr.thrust + self.disturbance.force.z;
+        let lift = wr.thrust + self.disturbance.force.z + self.wind.force.z;
         let weight = self.mass * self.vehicle.g();
         let mut x = *s;
         for _ in 0..self.substeps {

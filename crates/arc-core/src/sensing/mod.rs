@@ -24,6 +24,9 @@ use crate::rng::Rng;
 use crate::state::{State, P, PHI, PSI, Q, R, THETA, X, Y, Z};
 use attitude::{AttitudeFilter, KfConfig};
 
+/// How many motion-capture dropout intervals one configuration holds.
+pub const MAX_DROPOUTS: usize = 4;
+
 /// Longest motion-capture latency the ring buffer holds, in control periods.
 pub const MAX_LATENCY_STEPS: usize = 256;
 
@@ -50,6 +53,11 @@ pub struct SensingConfig {
     pub accel_noise: f64,
     /// The attitude filter's tuning.
     pub kf: KfConfig,
+    /// Intervals [start, end) (s) in which no motion-capture frame arrives.
+    pub dropouts: [Option<(f64, f64)>; MAX_DROPOUTS],
+    /// Age (s) beyond which the last frame no longer counts: position and velocity are then
+    /// reported missing (NaN), which the controller's failsafe handles.
+    pub max_frame_age: f64,
 }
 
 impl Default for SensingConfig {
@@ -69,6 +77,8 @@ impl Default for SensingConfig {
             gyro_cutoff: 60.0,
             accel_noise: 0.05,
             kf: KfConfig::default(),
+            dropouts: [None; MAX_DROPOUTS],
+            max_frame_age: 0.1,
         }
     }
 }
@@ -87,6 +97,10 @@ impl SensingConfig {
         }
         positive("gyro_cutoff", self.gyro_cutoff)?;
         non_negative("accel_noise", self.accel_noise)?;
+        positive("max_frame_age", self.max_frame_age)?;
+        for (a, b) in self.dropouts.iter().flatten() {
+            crate::error::ordered("dropouts", *a, *b)?;
+        }
         self.kf.validate()
     }
 }
@@ -102,6 +116,8 @@ struct Truth {
 pub struct SensingStatus {
     /// A new motion-capture frame arrived this period.
     pub new_frame: bool,
+    /// Age of the last frame (s); position and velocity are missing beyond `max_frame_age`.
+    pub frame_age: f64,
     /// Estimated gyro bias (rad/s).
     pub gyro_bias: [f64; 3],
     /// The filtered gyro before bias removal (rad/s).
@@ -126,6 +142,7 @@ pub struct SensorSuite {
     rng_accel: Rng,
     position: [f64; 3],
     last_frame_position: Option<[f64; 3]>,
+    last_frame_k: Option<u64>,
     velocity: [f64; 3],
     gyro_f: Option<[f64; 3]>,
     attitude: AttitudeFilter,
@@ -162,6 +179,7 @@ impl SensorSuite {
             rng_accel: Rng::new(seed, 3),
             position: [0.0; 3],
             last_frame_position: None,
+            last_frame_k: None,
             velocity: [0.0; 3],
             gyro_f: None,
             attitude: AttitudeFilter::new(cfg.kf, dt),
@@ -194,21 +212,30 @@ impl SensorSuite {
         let back = self.latency_steps.min(self.filled - 1);
         let idx = (self.head + MAX_LATENCY_STEPS - back) % MAX_LATENCY_STEPS;
         self.head = (self.head + 1) % MAX_LATENCY_STEPS;
-        let new_frame = self.k % self.frame_every == 0;
+        let t = self.k as f64 * self.dt;
+        let dropped = self
+            .cfg
+            .dropouts
+            .iter()
+            .flatten()
+            .any(|(a, b)| t >= *a && t < *b);
+        let new_frame = self.k % self.frame_every == 0 && !dropped;
         let mut mocap_angles = None;
         if new_frame {
             let truth = self.buffer.get(idx).copied().unwrap_or_default();
             let (sp, sa) = (self.cfg.mocap_position_noise, self.cfg.mocap_angle_noise);
             let p = truth.position.map(|v| v + sp * self.rng_mocap.normal());
             let a = truth.euler.map(|v| v + sa * self.rng_mocap.normal());
-            if let Some(prev) = self.last_frame_position {
-                let h = self.frame_every as f64 * self.dt;
+            if let (Some(prev), Some(kp)) = (self.last_frame_position, self.last_frame_k) {
+                // The interval since the last frame that arrived (longer after a dropout).
+                let h = (self.k - kp) as f64 * self.dt;
                 let alpha = 1.0 - exp(-2.0 * core::f64::consts::PI * self.cfg.velocity_cutoff * h);
                 for ((v, pn), pp) in self.velocity.iter_mut().zip(p).zip(prev) {
                     *v += alpha * ((pn - pp) / h - *v);
                 }
             }
             self.last_frame_position = Some(p);
+            self.last_frame_k = Some(self.k);
             self.position = p;
             mocap_angles = Some([a[0], a[1], wrap_angle(a[2])]);
         }
@@ -252,16 +279,22 @@ impl SensorSuite {
         self.attitude.step(gf, tilt, mocap_angles);
         let est = self.attitude.angles();
         let bias = self.attitude.bias();
+        let frame_age = match self.last_frame_k {
+            Some(kp) => (self.k - kp) as f64 * self.dt,
+            None => f64::INFINITY,
+        };
         self.k += 1;
         self.status = SensingStatus {
             new_frame,
+            frame_age,
             gyro_bias: bias,
             gyro_filtered: gf,
             accel: fm,
         };
+        let fresh = frame_age <= self.cfg.max_frame_age;
         Measurement {
-            position: self.position,
-            velocity: self.velocity,
+            position: if fresh { self.position } else { [f64::NAN; 3] },
+            velocity: if fresh { self.velocity } else { [f64::NAN; 3] },
             euler: est,
             body_rates: [gf[0] - bias[0], gf[1] - bias[1], gf[2] - bias[2]],
         }

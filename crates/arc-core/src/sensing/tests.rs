@@ -147,3 +147,24 @@ fn bad_configuration_is_an_error() {
     };
     assert!(SensorSuite::new(c, 1e-3, 9.81, 0).is_err());
 }
+
+#[test]
+fn a_dropout_makes_position_missing_after_the_frame_age_limit() {
+    let cfg = SensingConfig {
+        dropouts: [Some((1.0, 1.5)), None, None, None],
+        ..quiet()
+    };
+    let mut s = SensorSuite::new(cfg, 1e-3, 9.81, 1).unwrap();
+    let st = [0.0; 12];
+    for k in 0..2000u32 {
+        let t = f64::from(k) * 1e-3;
+        let m = s.measure(&st, [0.0; 3]);
+        // The last frame before the dropout is at 0.99 s; it is too old after 1.09 s, until the
+        // first frame after it at 1.5 s.
+        let missing = t > 1.09 + 1e-9 && t < 1.5 - 1e-9;
+        assert_eq!(m.position[0].is_nan(), missing, "t = {t}");
+        assert_eq!(m.velocity[2].is_nan(), missing, "t = {t}");
+        // Attitude and rates carry on from the gyro.
+        assert!(m.euler.iter().chain(&m.body_rates).all(|v| v.is_finite()));
+    }
+}

@@ -13,7 +13,8 @@ use crate::control::{ArcController, Measurement, PidController, ReferenceSample}
 use crate::error::{positive, Error};
 use crate::plant::actuator::RotorLag;
 use crate::plant::rotors::Commands;
-use crate::plant::Plant;
+use crate::plant::wind::Wind;
+use crate::plant::{Disturbance, Plant};
 use crate::reference::ReferenceGenerator;
 use crate::sensing::SensorSuite;
 use crate::state::State;
@@ -174,6 +175,7 @@ pub struct Flight<C: Controller> {
     diverged: bool,
     sensors: Option<SensorSuite>,
     actuator: Option<RotorLag>,
+    wind: Option<Wind>,
     prev_velocity: [f64; 3],
 }
 
@@ -208,6 +210,7 @@ impl<C: Controller> Flight<C> {
             diverged: false,
             sensors: None,
             actuator: None,
+            wind: None,
             prev_velocity: [state0[3], state0[4], state0[5]],
         })
     }
@@ -215,6 +218,12 @@ impl<C: Controller> Flight<C> {
     /// Fly with a sensing chain: the controller sees its estimates instead of the state.
     pub fn with_sensing(mut self, sensors: SensorSuite) -> Self {
         self.sensors = Some(sensors);
+        self
+    }
+
+    /// Fly in wind: its force and moment are recomputed every control period and held over it.
+    pub fn with_wind(mut self, wind: Wind) -> Self {
+        self.wind = Some(wind);
         self
     }
 
@@ -318,6 +327,15 @@ impl<C: Controller> Flight<C> {
         };
         self.metrics.sample(&sample);
         obs.record(&sample);
+        if let Some(wind) = &mut self.wind {
+            let vw = wind.velocity(t, self.dt);
+            let s = &self.state;
+            let rot = crate::plant::kinematics::rotation(s[6], s[7], s[8]);
+            let (force, torque) = wind.wrench(vw, nalgebra::Vector3::new(s[3], s[4], s[5]), &rot);
+            if self.plant.set_wind(Disturbance { force, torque }).is_err() {
+                self.diverged = true;
+            }
+        }
         match self.plant.step(&self.state, &w_applied, self.dt) {
             Ok(s) if within_envelope(&s) => self.state = s,
             _ => self.diverged = true,
