@@ -37,13 +37,11 @@ impl HoldTracker {
                 self.direction = if sp > p { 1.0 } else { -1.0 };
                 self.hold_start = None;
             }
-            Some(_) => {
-                if self.hold_start.is_none() {
-                    self.hold_start = Some(t);
-                    self.avg_abs = abs(x - sp);
-                }
+            Some(_) if self.hold_start.is_none() => {
+                self.hold_start = Some(t);
+                self.avg_abs = abs(x - sp);
             }
-            None => {}
+            _ => {}
         }
         self.prev_sp = Some(sp);
         if self.hold_start.is_some() {
