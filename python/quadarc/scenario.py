@@ -202,7 +202,9 @@ class Scenario:
     layout. ``sensing`` is None for ideal measurements, or a dict of overrides of the QBall2-like
     sensing chain (``{}`` for its defaults, see ``quadarc.sensing_defaults()``); ``rotor_lag``
     is None (the paper neglects motor dynamics) or overrides of ``quadarc.rotor_lag_defaults()``.
-    ``seed`` seeds the sensor noise.
+    ``wind`` is None or a dict: ``mean`` (3,) m/s, ``dryden`` {``w20``, ``altitude``} (MIL-F-8785C
+    turbulence), ``gusts`` [{``start``, ``duration``, ``peak`` (3,)}] (1-cosine), ``drag`` N s/m,
+    ``centre_of_pressure`` (3,) m. ``seed`` seeds the sensor noise and the turbulence.
     """
 
     name: str = "custom"
@@ -225,6 +227,7 @@ class Scenario:
     theta_band: float = 0.02
     sensing: Mapping[str, Any] | None = None
     rotor_lag: Mapping[str, Any] | None = None
+    wind: Mapping[str, Any] | None = None
     seed: int = 0
 
     def replace(self, **changes: Any) -> "Scenario":
@@ -263,6 +266,7 @@ class Scenario:
             "record_every": record_every,
             "sensing": None if self.sensing is None else dict(self.sensing),
             "rotor_lag": None if self.rotor_lag is None else dict(self.rotor_lag),
+            "wind": None if self.wind is None else dict(self.wind),
             "seed": _seed(self.seed),
         }
 

@@ -74,7 +74,7 @@ class ScenarioFileError(ValueError):
 
 _TOP = {"base", "base_args", "name", "description", "duration", "dt", "substeps", "ground", "controller", "seed",
         "filter_bandwidth", "initial_state", "vehicle", "setpoints", "events", "controller_params", "sensing",
-        "rotor_lag", "z_band", "theta_band"}
+        "rotor_lag", "wind", "z_band", "theta_band"}
 _SCALARS = {"name", "description", "duration", "dt", "substeps", "ground", "controller", "seed", "filter_bandwidth",
             "z_band", "theta_band"}
 
@@ -171,7 +171,7 @@ def scenario_from_dict(d: Mapping[str, Any]) -> Scenario:
         changes["events"] = tuple(evs)
     if "controller_params" in d:
         changes["controller_params"] = {**sc.controller_params, **d["controller_params"]}
-    for k in ("sensing", "rotor_lag"):
+    for k in ("sensing", "rotor_lag", "wind"):
         if k in d:
             changes[k] = dict(d[k])
     return sc.replace(**changes)

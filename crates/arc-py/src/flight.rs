@@ -10,8 +10,9 @@ use pyo3::types::{PyDict, PyDictMethods, PyList};
 
 use arc_core::control::{ArcController, PidController};
 use arc_core::plant::actuator::{RotorLag, DEFAULT_IDLE, DEFAULT_TIME_CONSTANT};
+use arc_core::plant::wind::{Dryden, Gust, Wind, WindConfig, MAX_GUSTS};
 use arc_core::reference::{Profile, ReferenceGenerator, Setpoint};
-use arc_core::sensing::{SensingConfig, SensorSuite};
+use arc_core::sensing::{SensingConfig, SensorSuite, MAX_DROPOUTS};
 use arc_core::sim::events::{Action, Event, EventList, Trigger};
 use arc_core::sim::metrics::{EventMetrics, Metrics, MetricsConfig};
 use arc_core::sim::{AnyController, Flight, Observer, Sample};
@@ -22,7 +23,8 @@ use crate::control::{arc_config, pid_config};
 use crate::errors::{param, param_at, ParameterError};
 use crate::vehicle::PyVehicle;
 
-const SPEC_KEYS: [&str; 15] = [
+const SPEC_KEYS: [&str; 16] = [
+    "wind",
     "seed",
     "sensing",
     "rotor_lag",
@@ -263,6 +265,14 @@ pub fn parse_spec(spec: &Bound<'_, PyDict>) -> PyResult<FlightSpec> {
             flight = flight.with_sensing(SensorSuite::new(cfg, dt, v.g(), seed).map_err(param)?);
         }
     }
+    if let Some(wd) = spec.get_item("wind")? {
+        if !wd.is_none() {
+            let d = wd
+                .cast::<PyDict>()
+                .map_err(|_| PyTypeError::new_err("wind must be a dict or None"))?;
+            flight = flight.with_wind(Wind::new(wind_config(d)?, seed).map_err(param)?);
+        }
+    }
     if let Some(rl) = spec.get_item("rotor_lag")? {
         if !rl.is_none() {
             let d = rl
@@ -286,8 +296,66 @@ pub fn parse_spec(spec: &Bound<'_, PyDict>) -> PyResult<FlightSpec> {
     })
 }
 
+/// The wind configuration from a dict: mean (3,), dryden {w20, altitude} or None, gusts
+/// [{start, duration, peak (3,)}], drag, centre_of_pressure (3,).
+pub fn wind_config(d: &Bound<'_, PyDict>) -> PyResult<WindConfig> {
+    unknown_keys(
+        d,
+        &["mean", "dryden", "gusts", "drag", "centre_of_pressure"],
+        "wind",
+    )?;
+    let mut c = WindConfig::default();
+    if let Some(v) = d.get_item("mean")? {
+        c.mean = vector::<3>(&v, "wind mean")?;
+    }
+    if let Some(v) = d.get_item("centre_of_pressure")? {
+        c.centre_of_pressure = vector::<3>(&v, "centre_of_pressure")?;
+    }
+    if let Some(v) = d.get_item("drag")? {
+        c.drag = f64_of(&v, "drag")?;
+    }
+    if let Some(v) = d.get_item("dryden")? {
+        if !v.is_none() {
+            let dd = v
+                .cast::<PyDict>()
+                .map_err(|_| PyTypeError::new_err("wind['dryden'] must be a dict or None"))?;
+            unknown_keys(dd, &["w20", "altitude"], "dryden")?;
+            c.dryden = Some(Dryden {
+                w20: f64_of(&req(dd, "w20", "dryden")?, "w20")?,
+                altitude: f64_of(&req(dd, "altitude", "dryden")?, "altitude")?,
+            });
+        }
+    }
+    if let Some(v) = d.get_item("gusts")? {
+        let gs = v
+            .cast::<PyList>()
+            .map_err(|_| PyTypeError::new_err("wind['gusts'] must be a list"))?;
+        if gs.len() > MAX_GUSTS {
+            return Err(ParameterError::new_err(format!(
+                "wind holds at most {MAX_GUSTS} gusts, got {}",
+                gs.len()
+            )));
+        }
+        for (slot, g) in c.gusts.iter_mut().zip(gs.iter()) {
+            let g = g
+                .cast::<PyDict>()
+                .map_err(|_| PyTypeError::new_err("each gust must be a dict"))?;
+            unknown_keys(g, &["start", "duration", "peak"], "gust")?;
+            *slot = Some(Gust {
+                start: f64_of(&req(g, "start", "gust")?, "start")?,
+                duration: f64_of(&req(g, "duration", "gust")?, "duration")?,
+                peak: vector::<3>(&req(g, "peak", "gust")?, "gust peak")?,
+            });
+        }
+    }
+    c.validate().map_err(param)?;
+    Ok(c)
+}
+
 /// Names of the sensing parameters (SensingConfig fields; the filter's with a kf_ prefix).
-pub const SENSING_KEYS: [&str; 14] = [
+pub const SENSING_KEYS: [&str; 16] = [
+    "dropouts",
+    "max_frame_age",
     "mocap_rate",
     "mocap_latency",
     "mocap_position_noise",
@@ -319,6 +387,7 @@ fn sensing_slot<'a>(c: &'a mut SensingConfig, key: &str) -> Option<&'a mut f64> 
         "kf_accel_angle_sigma" => &mut c.kf.accel_angle_sigma,
         "kf_mocap_angle_sigma" => &mut c.kf.mocap_angle_sigma,
         "kf_initial_bias_sigma" => &mut c.kf.initial_bias_sigma,
+        "max_frame_age" => &mut c.max_frame_age,
         _ => return None,
     })
 }
@@ -332,6 +401,21 @@ pub fn sensing_config(d: &Bound<'_, PyDict>) -> PyResult<SensingConfig> {
             .map_err(|_| PyTypeError::new_err("sensing keys must be strings"))?;
         if key == "gyro_bias" {
             c.gyro_bias = vector::<3>(&v, "gyro_bias")?;
+            continue;
+        }
+        if key == "dropouts" {
+            let spans: Vec<(f64, f64)> = v.extract().map_err(|_| {
+                PyTypeError::new_err("dropouts must be a list of (start, end) pairs in seconds")
+            })?;
+            if spans.len() > MAX_DROPOUTS {
+                return Err(ParameterError::new_err(format!(
+                    "sensing holds at most {MAX_DROPOUTS} dropouts, got {}",
+                    spans.len()
+                )));
+            }
+            for (slot, s) in c.dropouts.iter_mut().zip(spans) {
+                *slot = Some(s);
+            }
             continue;
         }
         match sensing_slot(&mut c, &key) {
@@ -356,6 +440,8 @@ pub fn sensing_defaults(py: Python<'_>) -> PyResult<Bound<'_, PyDict>> {
     for k in SENSING_KEYS.iter() {
         if *k == "gyro_bias" {
             d.set_item(*k, c.gyro_bias.to_vec())?;
+        } else if *k == "dropouts" {
+            d.set_item(*k, Vec::<(f64, f64)>::new())?;
         } else if let Some(v) = sensing_slot(&mut c, k) {
             d.set_item(*k, *v)?;
         }
