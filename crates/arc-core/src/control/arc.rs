@@ -13,6 +13,7 @@
 use super::mixer::{mix, Mixed};
 use super::outer::{OuterInput, OuterOutput, OuterPid, OuterPidGains};
 use super::projection;
+use super::supervisor::{descent_command, Decision, SafetyConfig, Supervisor};
 use super::{flags, Measurement, ReferenceSample};
 use crate::error::{finite, non_negative, ordered, positive, Error};
 use crate::math::{abs, cos, wrap_angle};
@@ -136,6 +137,8 @@ pub struct ArcConfig {
     pub theta0: [f64; 4],
     /// Gravity used by the laws (m/s²).
     pub g: f64,
+    /// Failsafe and land detector (see [`super::supervisor`]).
+    pub safety: SafetyConfig,
 }
 
 impl ArcConfig {
@@ -150,6 +153,7 @@ impl ArcConfig {
             theta_max,
             theta0: v.theta(),
             g: v.g(),
+            safety: SafetyConfig::default(),
         }
     }
 
@@ -157,6 +161,7 @@ impl ArcConfig {
     pub fn validate(&self) -> Result<(), Error> {
         self.gains.validate()?;
         self.outer.validate()?;
+        self.safety.validate()?;
         positive("g", self.g)?;
         const MIN: [&str; 4] = [
             "theta_min[0]",
@@ -276,6 +281,7 @@ pub struct ArcController {
     config: ArcConfig,
     theta_hat: [f64; 4],
     outer: OuterPid,
+    supervisor: Supervisor,
     last_w: Commands,
     status: ArcStatus,
 }
@@ -296,12 +302,29 @@ fn channel(known: f64, e: f64, k: f64, eps: f64, theta_hat: f64, span: f64) -> C
 /// `m.is_finite() && r.is_finite()`, in one branch-free pass (x − x is 0 for a finite x and NaN
 /// otherwise, and a NaN survives the sum), which costs a fifth of the chained iterators.
 fn inputs_finite(m: &Measurement, r: &ReferenceSample) -> bool {
-    fn sum<const N: usize>(xs: &[f64; N]) -> f64 {
-        xs.iter().fold(0.0, |a, x| a + (x - x))
-    }
-    let meas = sum(&m.position) + sum(&m.velocity) + sum(&m.euler) + sum(&m.body_rates);
-    let refs = sum(&r.x) + sum(&r.y) + sum(&r.z) + sum(&r.psi);
-    meas + refs == 0.0
+    let meas = nan_sum(&m.position) + nan_sum(&m.velocity) + nan_sum(&m.euler);
+    let refs = nan_sum(&r.x) + nan_sum(&r.y) + nan_sum(&r.z) + nan_sum(&r.psi);
+    meas + nan_sum(&m.body_rates) + refs == 0.0
+}
+
+/// 0 if every element is finite, NaN otherwise.
+#[inline]
+#[allow(clippy::eq_op)] // x − x is the point: 0 for a finite x, NaN for ±∞ and NaN
+fn nan_sum<const N: usize>(xs: &[f64; N]) -> f64 {
+    xs.iter().fold(0.0, |a, x| a + (x - x))
+}
+
+/// True if every element is finite (branch-free).
+#[inline]
+fn finite_sum<const N: usize>(xs: &[f64; N]) -> bool {
+    nan_sum(xs) == 0.0
+}
+
+/// |cos φ| ≥ [`MIN_COS_ROLL`] for a finite φ. Below |φ| = 1.5 rad, cos φ > 0.07 and the cosine
+/// need not be computed (the answer is the same; only level flight gets cheaper).
+#[inline]
+fn roll_away_from_singularity(phi: f64) -> bool {
+    abs(phi) <= 1.5 || abs(cos(phi)) >= MIN_COS_ROLL
 }
 
 impl ArcController {
@@ -313,6 +336,7 @@ impl ArcController {
             config,
             theta_hat: config.theta0,
             outer,
+            supervisor: Supervisor::new(config.safety)?,
             last_w: [0.0; 4],
             status: ArcStatus::default(),
         };
@@ -329,6 +353,7 @@ impl ArcController {
     pub fn reset(&mut self) {
         self.theta_hat = self.config.theta0;
         self.outer.reset();
+        self.supervisor.reset();
         self.last_w = [0.0; 4];
         self.status = ArcStatus {
             theta_hat: self.theta_hat,
@@ -391,10 +416,19 @@ impl ArcController {
         let usable = inputs_finite(m, r)
             && dt.is_finite()
             && dt > 0.0
-            && abs(cos(m.euler[0])) >= MIN_COS_ROLL;
-        if !usable {
-            return self.reject();
-        }
+            && roll_away_from_singularity(m.euler[0]);
+        // Good measurements take the short path; anything else goes to the supervisor.
+        let (m, adapt, sup_flags) = if usable {
+            let (landed, fl) = self.supervisor.accept(m, r, dt);
+            (*m, !landed, fl)
+        } else {
+            match self.supervisor.assess(m, r, dt) {
+                (Decision::Fly { measurement, adapt }, fl) => (measurement, adapt, fl),
+                (Decision::Descend { attitude }, fl) => return self.descend(attitude.as_ref(), fl),
+                (Decision::Hold, fl) => return self.reject(fl),
+            }
+        };
+        let m = &m;
         let (terms, outer_out, errors, alpha, alpha_dot) = self.laws(m, r);
         let u = [
             terms[0].total(),
@@ -402,40 +436,38 @@ impl ArcController {
             terms[2].total(),
             terms[3].total(),
         ];
-        if !u.iter().all(|v| v.is_finite()) {
-            return self.reject();
+        if !finite_sum(&u) {
+            return self.reject(flags::INPUT_REJECTED);
         }
         let Mixed {
             w,
             u_applied,
             flags: mix_flags,
         } = mix(&u);
-        let mut fl = mix_flags;
+        let mut fl = mix_flags | sup_flags;
         if outer_out.tilt_limited {
             fl |= flags::TILT_LIMITED;
         }
         // Adaptation after the command of this period is formed from θ̂_k.
-        let g = &self.config.gains;
+        let cfg = &self.config;
         let e_last = [errors.e2, errors.e6, errors.e10, errors.e12];
-        for (i, ((th, gamma), (e, t))) in self
+        for (((th, gamma), (e, t)), (&lo, &hi)) in self
             .theta_hat
             .iter_mut()
-            .zip(g.gammas())
+            .zip(cfg.gains.gammas())
             .zip(e_last.iter().zip(&terms))
-            .enumerate()
+            .zip(cfg.theta_min.iter().zip(&cfg.theta_max))
         {
-            let (lo, hi) = (
-                self.config.theta_min.get(i).copied().unwrap_or(*th),
-                self.config.theta_max.get(i).copied().unwrap_or(*th),
-            );
-            if gamma > 0.0 && !projection::update(th, gamma * t.model * e, dt, lo, hi) {
+            if adapt && gamma > 0.0 && !projection::update(th, gamma * t.model * e, dt, lo, hi) {
                 fl |= flags::ADAPTATION_REJECTED;
             }
             if *th <= lo || *th >= hi {
                 fl |= flags::THETA_AT_BOUND;
             }
         }
-        self.outer.commit(&outer_out, dt);
+        if adapt {
+            self.outer.commit(&outer_out, dt);
+        }
         self.last_w = w;
         self.status = ArcStatus {
             theta_hat: self.theta_hat,
@@ -459,10 +491,40 @@ impl ArcController {
         &mut self.outer
     }
 
-    fn reject(&mut self) -> Commands {
-        self.status.flags = flags::INPUT_REJECTED;
+    fn reject(&mut self, fl: u32) -> Commands {
+        self.status.flags = fl;
         self.status.w = self.last_w;
         self.last_w
+    }
+
+    /// The supervisor's failsafe descent with the current estimates (which stay frozen).
+    fn descend(&mut self, attitude: Option<&Measurement>, fl: u32) -> Commands {
+        let u = descent_command(
+            attitude,
+            &self.theta_hat,
+            self.config.g,
+            self.config.safety.descent_accel,
+        );
+        let Mixed {
+            w,
+            u_applied,
+            flags: mix_flags,
+        } = mix(&u);
+        self.last_w = w;
+        self.status = ArcStatus {
+            theta_hat: self.theta_hat,
+            u,
+            u_applied,
+            w,
+            flags: fl | mix_flags,
+            ..ArcStatus::default()
+        };
+        w
+    }
+
+    /// True while the land detector says landed (adaptation frozen).
+    pub fn landed(&self) -> bool {
+        self.supervisor.landed()
     }
 
     /// The four channel laws at θ̂_k (no state change).

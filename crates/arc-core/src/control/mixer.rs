@@ -50,7 +50,10 @@ fn fits(w2: &[f64; 4]) -> bool {
 /// rejects them before this point; this only keeps the output finite).
 pub fn mix(u: &[f64; 4]) -> Mixed {
     let mut fl = 0;
-    let w2 = if !u.iter().all(|v| v.is_finite()) {
+    // x − x is 0 for a finite x and NaN otherwise: one branch for the four.
+    #[allow(clippy::eq_op)]
+    let finite = u.iter().fold(0.0, |a, v| a + (v - v)) == 0.0;
+    let w2 = if !finite {
         [0.0; 4]
     } else {
         let exact = inverse(u);
@@ -92,13 +95,12 @@ pub fn mix(u: &[f64; 4]) -> Mixed {
             }
             let mut w2 = [0.0; 4];
             for ((o, b), y) in w2.iter_mut().zip(&base).zip(&yaw) {
-                *o = b + lambda * y;
+                // Guard against rounding at the edges of [0, 1] (the other branches are in it).
+                *o = clamp(b + lambda * y, 0.0, 1.0);
             }
             w2
         }
     };
-    // Guard against rounding at the edges of [0, 1].
-    let w2 = w2.map(|v| clamp(v, 0.0, 1.0));
     if w2.iter().any(|v| *v <= 0.0 || *v >= 1.0) {
         fl |= flags::ROTOR_SATURATED;
     }

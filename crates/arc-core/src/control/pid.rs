@@ -10,9 +10,10 @@
 
 use super::mixer::{mix, Mixed};
 use super::outer::{OuterInput, OuterPid, OuterPidGains};
+use super::supervisor::{descent_command, Decision, SafetyConfig, Supervisor};
 use super::{flags, Measurement, ReferenceSample};
 use crate::error::{non_negative, positive, Error};
-use crate::math::{abs, clamp, cos, wrap_angle};
+use crate::math::{clamp, wrap_angle};
 use crate::plant::rotors::Commands;
 use crate::vehicle::Vehicle;
 
@@ -96,6 +97,8 @@ pub struct PidConfig {
     pub theta_nominal: [f64; 4],
     /// Gravity (m/s²).
     pub g: f64,
+    /// Failsafe and land detector (see [`super::supervisor`]), as for ARC.
+    pub safety: SafetyConfig,
 }
 
 impl PidConfig {
@@ -106,6 +109,7 @@ impl PidConfig {
             outer: OuterPidGains::default_for(v.g()),
             theta_nominal: v.theta(),
             g: v.g(),
+            safety: SafetyConfig::default(),
         }
     }
 
@@ -113,6 +117,7 @@ impl PidConfig {
     pub fn validate(&self) -> Result<(), Error> {
         self.gains.validate()?;
         self.outer.validate()?;
+        self.safety.validate()?;
         positive("g", self.g)?;
         for v in self.theta_nominal {
             positive("theta_nominal", v)?;
@@ -145,6 +150,7 @@ pub struct PidController {
     outer: OuterPid,
     /// ∫e_z, ∫(φ_d − φ), ∫(θ_d − θ).
     integrals: [f64; 3],
+    supervisor: Supervisor,
     last_w: Commands,
     status: PidStatus,
 }
@@ -157,6 +163,7 @@ impl PidController {
             config,
             outer: OuterPid::new(config.outer)?,
             integrals: [0.0; 3],
+            supervisor: Supervisor::new(config.safety)?,
             last_w: [0.0; 4],
             status: PidStatus::default(),
         })
@@ -176,6 +183,7 @@ impl PidController {
     pub fn reset(&mut self) {
         self.outer.reset();
         self.integrals = [0.0; 3];
+        self.supervisor.reset();
         self.last_w = [0.0; 4];
         self.status = PidStatus::default();
     }
@@ -185,18 +193,48 @@ impl PidController {
         &self.status
     }
 
-    /// One control period; an unusable input holds the previous command (as ARC does).
+    /// True while the land detector says landed (integrators frozen).
+    pub fn landed(&self) -> bool {
+        self.supervisor.landed()
+    }
+
+    fn hold(&mut self, fl: u32) -> Commands {
+        self.status.flags = fl;
+        self.status.w = self.last_w;
+        self.last_w
+    }
+
+    /// One control period. Bad or missing measurements go through the same supervisor as
+    /// ARC's (hold, then failsafe descent); integrators are frozen whenever it says so.
     pub fn step(&mut self, m: &Measurement, r: &ReferenceSample, dt: f64) -> Commands {
-        let usable = m.is_finite()
-            && r.is_finite()
-            && dt.is_finite()
-            && dt > 0.0
-            && abs(cos(m.euler[0])) >= super::arc::MIN_COS_ROLL;
-        if !usable {
-            self.status.flags = flags::INPUT_REJECTED;
-            self.status.w = self.last_w;
-            return self.last_w;
-        }
+        let (m, integrate, sup_flags) = match self.supervisor.assess(m, r, dt) {
+            (Decision::Fly { measurement, adapt }, fl) => (measurement, adapt, fl),
+            (Decision::Hold, fl) => return self.hold(fl),
+            (Decision::Descend { attitude }, fl) => {
+                let cfg = &self.config;
+                let u = descent_command(
+                    attitude.as_ref(),
+                    &cfg.theta_nominal,
+                    cfg.g,
+                    cfg.safety.descent_accel,
+                );
+                let Mixed {
+                    w,
+                    u_applied,
+                    flags: mf,
+                } = mix(&u);
+                self.last_w = w;
+                self.status = PidStatus {
+                    u,
+                    u_applied,
+                    w,
+                    flags: fl | mf,
+                    ..PidStatus::default()
+                };
+                return w;
+            }
+        };
+        let m = &m;
         let cfg = &self.config;
         let (g, k, th) = (cfg.g, &cfg.gains, &cfg.theta_nominal);
         let [phi, theta, psi] = m.euler;
@@ -226,20 +264,24 @@ impl PidController {
         let u4 = (r.psi[2] + k.kpy * e_psi + k.kdy * e_psid) / th[3];
         let u = [u1, u2, u3, u4];
         if !u.iter().all(|v| v.is_finite()) {
-            self.status.flags = flags::INPUT_REJECTED;
-            return self.last_w;
+            return self.hold(flags::INPUT_REJECTED);
         }
         let Mixed {
             w,
             u_applied,
             flags: mut fl,
         } = mix(&u);
+        fl |= sup_flags;
         if out.tilt_limited {
             fl |= flags::TILT_LIMITED;
         }
         // Anti-windup: clamp, and hold the altitude integral while thrust saturates.
         let thrust_sat = fl & (flags::ROTOR_SATURATED | flags::THRUST_LIMITED) != 0;
-        let rates = [if thrust_sat { 0.0 } else { ez }, e_phi, e_theta];
+        let rates = if integrate {
+            [if thrust_sat { 0.0 } else { ez }, e_phi, e_theta]
+        } else {
+            [0.0; 3]
+        };
         for (i, (s, rate)) in self.integrals.iter_mut().zip(rates).enumerate() {
             let next = *s + dt * rate;
             if next.is_finite() {
@@ -252,7 +294,9 @@ impl PidController {
             };
             *s = clamp(*s, -lim, lim);
         }
-        self.outer.commit(&out, dt);
+        if integrate {
+            self.outer.commit(&out, dt);
+        }
         self.last_w = w;
         self.status = PidStatus {
             errors: [ez, ezd, e_phi, phi_dot, e_theta, theta_dot, e_psi, e_psid],
@@ -288,10 +332,22 @@ mod tests {
     fn rejects_bad_input_and_bad_gains() {
         let v = Vehicle::qball2();
         let mut c = PidController::for_vehicle(&v).unwrap();
+        // A velocity missing from the first period on, with nothing to hold: failsafe descent,
+        // thrust below hover, no integration.
         let mut m = Measurement::default();
         m.velocity[0] = f64::NAN;
         let w = c.step(&m, &ReferenceSample::hold(0.0, 0.0, 1.0, 0.0), 1e-3);
-        assert_eq!(w, [0.0; 4]);
+        assert!(c.status().flags & flags::FAILSAFE_DESCENT != 0);
+        assert!(w.iter().all(|x| x.is_finite() && *x < v.hover_w2().sqrt()));
+        // A bad dt holds that command.
+        assert_eq!(
+            c.step(
+                &Measurement::default(),
+                &ReferenceSample::hold(0.0, 0.0, 1.0, 0.0),
+                f64::NAN
+            ),
+            w
+        );
         assert!(c.status().flags & flags::INPUT_REJECTED != 0);
         let mut cfg = PidConfig::for_vehicle(&v);
         cfg.gains.kdz = -1.0;

@@ -143,6 +143,16 @@ impl Supervisor {
         self.landed
     }
 
+    /// A measurement and inputs already known to be usable: remember the translation, run the
+    /// land detector; returns (landed, flags). Same outcome as [`Supervisor::assess`] on such
+    /// input, without re-checking it (the controller's fast path).
+    pub fn accept(&mut self, m: &Measurement, r: &ReferenceSample, dt: f64) -> (bool, u32) {
+        self.missing_for = 0.0;
+        self.last_translation = Some((m.position, m.velocity));
+        self.detect_landing(m, r, dt);
+        (self.landed, if self.landed { flags::LANDED } else { 0 })
+    }
+
     /// Decide this period; returns the decision and the flags to report.
     pub fn assess(&mut self, m: &Measurement, r: &ReferenceSample, dt: f64) -> (Decision, u32) {
         if !(dt.is_finite() && dt > 0.0 && r.is_finite()) {

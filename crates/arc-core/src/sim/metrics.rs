@@ -152,7 +152,8 @@ pub struct Metrics {
     /// RMS over the flight and the four rotors of the command rate (w_k − w_{k−1})/dt (1/s):
     /// the control effort that sensor noise and stiff gains drive up.
     pub command_rate_rms: f64,
-    /// Periods in which the controller rejected its input.
+    /// Periods without a usable fresh measurement: input rejected, measurement held, or failsafe
+    /// descent.
     pub rejected_steps: u64,
     /// The state became non-finite or left the sane envelope and the flight was stopped.
     pub diverged: bool,
@@ -283,7 +284,9 @@ impl MetricsAccumulator {
             None
         };
         let theta1_true = theta_true[0];
-        let rejected = controller.flags & crate::control::flags::INPUT_REJECTED != 0;
+        use crate::control::flags::{FAILSAFE_DESCENT, INPUT_REJECTED, MEASUREMENT_HELD};
+        let rejected =
+            controller.flags & (INPUT_REJECTED | MEASUREMENT_HELD | FAILSAFE_DESCENT) != 0;
         let e = [
             s[X] - r.x[0],
             s[Y] - r.y[0],

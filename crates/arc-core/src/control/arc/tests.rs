@@ -44,16 +44,26 @@ fn non_finite_input_is_rejected_and_changes_nothing() {
     let w0 = c.step(&hover_meas(0.9), &r, 1e-3);
     let before = c;
     for bad in [f64::NAN, f64::INFINITY, f64::NEG_INFINITY] {
+        // A bad velocity: the last valid one stands in, adaptation frozen.
         let mut m = hover_meas(0.9);
         m.velocity[1] = bad;
         let w = c.step(&m, &r, 1e-3);
-        assert_eq!(w, w0);
-        assert!(c.status().has(flags::INPUT_REJECTED));
+        assert!(w.iter().all(|v| v.is_finite() && (0.0..=1.0).contains(v)));
+        assert!(c.status().has(flags::MEASUREMENT_HELD));
         assert_eq!(c.theta_hat(), before.theta_hat());
+        // A bad reference or dt: the previous command is held, nothing updated.
+        let held = c.status().w;
         let mut rb = r;
         rb.z[2] = bad;
-        assert_eq!(c.step(&hover_meas(0.9), &rb, 1e-3), w0);
-        assert_eq!(c.step(&hover_meas(0.9), &r, bad), w0);
+        assert_eq!(c.step(&hover_meas(0.9), &rb, 1e-3), held);
+        assert!(c.status().has(flags::INPUT_REJECTED));
+        assert_eq!(c.step(&hover_meas(0.9), &r, bad), held);
+        // A bad attitude: the previous command is held.
+        let mut ma = hover_meas(0.9);
+        ma.euler[1] = bad;
+        assert_eq!(c.step(&ma, &r, 1e-3), held);
+        assert_eq!(c.theta_hat(), before.theta_hat());
+        c = before;
     }
     assert_eq!(c.step(&hover_meas(0.9), &r, 0.0), w0);
     assert_eq!(c.step(&hover_meas(0.9), &r, -1e-3), w0);
@@ -61,6 +71,65 @@ fn non_finite_input_is_rejected_and_changes_nothing() {
     sing.euler[0] = core::f64::consts::FRAC_PI_2;
     assert_eq!(c.step(&sing, &r, 1e-3), w0);
     assert_eq!(c.theta_hat(), before.theta_hat());
+}
+
+#[test]
+fn lost_position_holds_then_descends_level_then_recovers() {
+    let mut c = ctrl();
+    let r = ReferenceSample::hold(0.0, 0.0, 1.0, 0.0);
+    c.step(&hover_meas(1.0), &r, 1e-3);
+    let theta = c.theta_hat();
+    let mut lost = hover_meas(1.0);
+    lost.position = [f64::NAN; 3];
+    lost.velocity = [f64::NAN; 3];
+    lost.euler = [0.05, -0.03, 0.0];
+    for _ in 0..250 {
+        c.step(&lost, &r, 1e-3);
+        assert!(c.status().has(flags::MEASUREMENT_HELD));
+    }
+    let w = c.step(&lost, &r, 1e-3);
+    assert!(c.status().has(flags::FAILSAFE_DESCENT));
+    assert_eq!(c.theta_hat(), theta);
+    // Below hover thrust (descending) and torques that level the vehicle: u2 < 0 against φ > 0,
+    // u3 > 0 against θ < 0.
+    let u = crate::control::mixer::forward(&w.map(|x| x * x));
+    assert!(u[0] < 9.81 / theta[0]);
+    assert!(u[1] < 0.0 && u[2] > 0.0);
+    c.step(&hover_meas(1.0), &r, 1e-3);
+    assert!(!c.status().has(flags::FAILSAFE_DESCENT) && !c.status().has(flags::MEASUREMENT_HELD));
+}
+
+#[test]
+fn land_detector_freezes_adaptation_on_the_ground() {
+    // On the floor with a reference 2 cm below it (a biased altitude, say): e1 = 0.02, so
+    // e2 = k1 e1 = 0.04 and θ̂1 rises at Γ1 (g/θ̂1) e2 ≈ 0.113 /s until the detector has seen
+    // land_time = 0.5 s of it; then it must not move. Without the detector it winds up.
+    let run = |detector: bool| {
+        let v = Vehicle::qball2();
+        let mut cfg = ArcConfig::for_vehicle(&v);
+        cfg.safety.land_detector = detector;
+        let mut c = ArcController::new(cfg).unwrap();
+        let r = ReferenceSample::hold(0.0, 0.0, -0.02, 0.0);
+        let mut at_1s = 0.0;
+        for k in 0..60_000 {
+            c.step(&hover_meas(0.0), &r, 1e-3);
+            if k == 999 {
+                at_1s = c.theta_hat()[0];
+            }
+        }
+        (at_1s, c.theta_hat()[0], c.landed())
+    };
+    let nominal = Vehicle::qball2().theta()[0];
+    let (at_1s, with, landed) = run(true);
+    let (_, without, _) = run(false);
+    assert!(landed);
+    let before_detection = 0.5 * 2.0 * (9.81 / nominal) * (2.0 * 0.02);
+    assert!(
+        with - nominal <= 1.01 * before_detection && with > nominal,
+        "{with}"
+    );
+    assert_eq!(with, at_1s);
+    assert!(without - nominal > 10.0 * before_detection, "{without}");
 }
 
 #[test]
