@@ -6,6 +6,7 @@ use pyo3::exceptions::PyTypeError;
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyDictMethods};
 
+use arc_core::control::supervisor::SafetyConfig;
 use arc_core::control::{flags, ArcConfig, ArcController, Measurement, PidConfig, ReferenceSample};
 
 use crate::arrays::{rows, vector};
@@ -13,7 +14,14 @@ use crate::errors::param;
 use crate::vehicle::PyVehicle;
 
 /// The names `ArcController` and scenario files accept, and what they set.
-pub const ARC_PARAMS: [&str; 24] = [
+pub const ARC_PARAMS: [&str; 31] = [
+    "hold_timeout",
+    "descent_accel",
+    "land_speed",
+    "land_height",
+    "land_time",
+    "ground_z",
+    "land_detector",
     "k1",
     "k2",
     "eps1",
@@ -40,7 +48,36 @@ pub const ARC_PARAMS: [&str; 24] = [
     "theta0",
 ];
 
+/// The failsafe and land-detector parameters shared by both controllers (except the bool
+/// `land_detector`, handled by the callers).
+fn safety_slot<'a>(c: &'a mut SafetyConfig, key: &str) -> Option<&'a mut f64> {
+    Some(match key {
+        "hold_timeout" => &mut c.hold_timeout,
+        "descent_accel" => &mut c.descent_accel,
+        "land_speed" => &mut c.land_speed,
+        "land_height" => &mut c.land_height,
+        "land_time" => &mut c.land_time,
+        "ground_z" => &mut c.ground_z,
+        _ => return None,
+    })
+}
+
+fn safety_items(c: &SafetyConfig) -> [(&'static str, f64); 6] {
+    [
+        ("hold_timeout", c.hold_timeout),
+        ("descent_accel", c.descent_accel),
+        ("land_speed", c.land_speed),
+        ("land_height", c.land_height),
+        ("land_time", c.land_time),
+        ("ground_z", c.ground_z),
+    ]
+}
+
 fn set_scalar(cfg: &mut ArcConfig, key: &str, v: f64) -> bool {
+    if let Some(slot) = safety_slot(&mut cfg.safety, key) {
+        *slot = v;
+        return true;
+    }
     let g = &mut cfg.gains;
     let o = &mut cfg.outer;
     let slot = match key {
@@ -86,6 +123,11 @@ pub fn arc_config(
                 "theta_min" => cfg.theta_min = vector::<4>(&v, "theta_min")?,
                 "theta_max" => cfg.theta_max = vector::<4>(&v, "theta_max")?,
                 "theta0" => cfg.theta0 = vector::<4>(&v, "theta0")?,
+                "land_detector" => {
+                    cfg.safety.land_detector = v
+                        .extract()
+                        .map_err(|_| PyTypeError::new_err("land_detector must be a bool"))?
+                }
                 _ => {
                     let x: f64 = v
                         .extract()
@@ -105,7 +147,14 @@ pub fn arc_config(
 }
 
 /// The names the PID baseline accepts.
-pub const PID_PARAMS: [&str; 15] = [
+pub const PID_PARAMS: [&str; 22] = [
+    "hold_timeout",
+    "descent_accel",
+    "land_speed",
+    "land_height",
+    "land_time",
+    "ground_z",
+    "land_detector",
     "kpz",
     "kiz",
     "kdz",
@@ -157,9 +206,19 @@ pub fn pid_config(
             let key: String = k
                 .extract()
                 .map_err(|_| PyTypeError::new_err("controller parameter names must be strings"))?;
+            if key == "land_detector" {
+                cfg.safety.land_detector = v
+                    .extract()
+                    .map_err(|_| PyTypeError::new_err("land_detector must be a bool"))?;
+                continue;
+            }
             let x: f64 = v
                 .extract()
                 .map_err(|_| PyTypeError::new_err(format!("{key} must be a number")))?;
+            if let Some(slot) = safety_slot(&mut cfg.safety, &key) {
+                *slot = x;
+                continue;
+            }
             match pid_slot(&mut cfg, &key) {
                 Some(slot) => *slot = x,
                 None => {
@@ -184,6 +243,10 @@ pub fn pid_config_dict<'py>(py: Python<'py>, cfg: &PidConfig) -> PyResult<Bound<
             d.set_item(k, *v)?;
         }
     }
+    for (k, v) in safety_items(&cfg.safety) {
+        d.set_item(k, v)?;
+    }
+    d.set_item("land_detector", cfg.safety.land_detector)?;
     Ok(d)
 }
 
@@ -230,6 +293,10 @@ pub fn config_dict<'py>(py: Python<'py>, cfg: &ArcConfig) -> PyResult<Bound<'py,
     ] {
         d.set_item(k, v)?;
     }
+    for (k, v) in safety_items(&cfg.safety) {
+        d.set_item(k, v)?;
+    }
+    d.set_item("land_detector", cfg.safety.land_detector)?;
     d.set_item("theta_min", cfg.theta_min.to_vec())?;
     d.set_item("theta_max", cfg.theta_max.to_vec())?;
     d.set_item("theta0", cfg.theta0.to_vec())?;
@@ -249,7 +316,7 @@ pub fn reference_sample(obj: &Bound<'_, PyAny>) -> PyResult<ReferenceSample> {
 }
 
 /// Names of the status flag bits, in bit order.
-pub const FLAG_NAMES: [(&str, u32); 8] = [
+pub const FLAG_NAMES: [(&str, u32); 11] = [
     ("input_rejected", flags::INPUT_REJECTED),
     ("rotor_saturated", flags::ROTOR_SATURATED),
     ("attitude_limited", flags::ATTITUDE_LIMITED),
@@ -258,6 +325,9 @@ pub const FLAG_NAMES: [(&str, u32); 8] = [
     ("tilt_limited", flags::TILT_LIMITED),
     ("theta_at_bound", flags::THETA_AT_BOUND),
     ("adaptation_rejected", flags::ADAPTATION_REJECTED),
+    ("measurement_held", flags::MEASUREMENT_HELD),
+    ("failsafe_descent", flags::FAILSAFE_DESCENT),
+    ("landed", flags::LANDED),
 ];
 
 /// The adaptive robust controller of the paper, one control period per call of `step`.
