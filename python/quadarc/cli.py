@@ -3,6 +3,7 @@
     quadarc reproduce [--out DIR]     the paper's simulation into figures and a metrics table
     quadarc run SCENARIO [options]    fly one scenario (built-in name or TOML file)
     quadarc tune [--out FILE]         re-run the fair tuning of both controllers
+    quadarc faults [--out FILE]       faults and disturbances, both controllers, one table
     quadarc list                      the built-in scenarios
 """
 
@@ -99,6 +100,25 @@ def cmd_tune(args: argparse.Namespace) -> int:
     return 0
 
 
+def cmd_faults(args: argparse.Namespace) -> int:
+    from quadarc import faults
+
+    t0 = time.perf_counter()
+    table, _ = faults.fault_table(seed=args.seed, progress=lambda i, n, label: _progress(i, n, label, t0))
+    text = (
+        "# Faults and disturbances: which controller survives, with what tracking error\n\n"
+        "Written by `quadarc faults --out docs/faults.md` (seed %d); the flights are defined in\n"
+        "python/quadarc/faults.py. Survives: no divergence, tilt below %.1f rad throughout, and within\n"
+        "%.1f m of the final setpoint at the end.\n\n" % (args.seed, faults.MAX_TILT, faults.END_TOLERANCE)
+    ) + table
+    out = Path(args.out)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    out.write_text(text)
+    print(table)
+    print(f"wrote: {out}")
+    return 0
+
+
 def cmd_list(args: argparse.Namespace) -> int:
     for n in scenarios.names():
         print(f"{n:36} {scenarios.get(n).description}")
@@ -125,6 +145,10 @@ def build_parser() -> argparse.ArgumentParser:
     tn = sub.add_parser("tune", help="re-run the fair tuning of both controllers (see quadarc.tuning)")
     tn.add_argument("--out", default="tuned_gains.json", help="where to write the result (default: tuned_gains.json)")
     tn.set_defaults(func=cmd_tune)
+    fl = sub.add_parser("faults", help="fly every fault and disturbance with both controllers; write the table")
+    fl.add_argument("--out", default="out/faults.md", help="where to write the table (default: out/faults.md)")
+    fl.add_argument("--seed", type=int, default=0, help="noise seed (default: 0)")
+    fl.set_defaults(func=cmd_faults)
     ls = sub.add_parser("list", help="list the built-in scenarios")
     ls.set_defaults(func=cmd_list)
     return p
