@@ -16,5 +16,6 @@ echo "== clippy (all crates, all targets, warnings are errors)"
 cargo clippy --quiet --workspace --all-targets -- -D warnings
 echo "== stubtest (the .pyi stub matches the extension)"
 .venv/bin/python -m mypy.stubtest quadarc._core
+bash scripts/test-arm.sh
 echo "== pytest"
 .venv/bin/python -m pytest -q

@@ -1,0 +1,393 @@
+/*
+ * Test of the arc-ffi C ABI from C, as flight firmware would use it.
+ *
+ *   flight_test [DURATION_S [PAYLOAD_AT_S [MODE]]]     (defaults 30, 15, all)
+ *
+ * Flies the paper's scenario through the C ABI (controller, plant standing in for the vehicle,
+ * reference generator): from rest on the floor, a 1 m altitude step at t = 1 s through the
+ * 8th-order prefilter with omega = 4 rad/s, a 0.4 kg payload at the centre of mass from
+ * PAYLOAD_AT_S, dt = 1 ms, one RK4 step per period. It prints the FNV-1a 64 digest over the
+ * bits of every state and command, computed exactly as crates/arc-firmware does, so the digest
+ * must equal the Rust firmware's for the same scenario, on the host and on the Cortex-A9.
+ *
+ * MODE "all" also checks the error codes, measures the stack the controller step uses (the step
+ * runs on a painted stack of its own, switched to with swapcontext; after the flight the
+ * untouched words are counted) and flies two more instances on two threads at once, which must
+ * give the same digest. MODE "flight" only flies (for callgrind).
+ *
+ * The last line is "N passed, M failed"; the exit status is 0 only if nothing failed.
+ */
+#define _GNU_SOURCE
+#include <math.h>
+#include <pthread.h>
+#include <stdint.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <ucontext.h>
+
+#include "arc_ffi.h"
+
+static int passed, failed;
+
+#define CHECK(cond, ...)                                                                        \
+    do {                                                                                        \
+        if (cond) {                                                                             \
+            passed++;                                                                           \
+        } else {                                                                                \
+            failed++;                                                                           \
+            fprintf(stderr, "FAIL %s:%d: %s: ", __FILE__, __LINE__, #cond);                     \
+            fprintf(stderr, " " __VA_ARGS__);                                                    \
+            fputc('\n', stderr);                                                                \
+        }                                                                                       \
+    } while (0)
+
+/* ---- FNV-1a 64 over the little-endian bytes of each double's bits ----------------------- */
+
+typedef struct {
+    uint64_t h;
+} fnv1a;
+
+static void fnv_init(fnv1a *f) { f->h = 0xcbf29ce484222325ULL; }
+
+static void fnv_doubles(fnv1a *f, const double *xs, size_t n) {
+    for (size_t i = 0; i < n; i++) {
+        uint64_t bits;
+        memcpy(&bits, &xs[i], sizeof bits);
+        for (int b = 0; b < 8; b++) {
+            f->h ^= (bits >> (8 * b)) & 0xffu;
+            f->h *= 0x100000001b3ULL;
+        }
+    }
+}
+
+/* ---- Instances in memory the caller owns (here: one struct per flight) ----------------- */
+
+typedef struct {
+    _Alignas(ARC_STORAGE_ALIGN) unsigned char controller[ARC_CONTROLLER_STORAGE];
+    _Alignas(ARC_STORAGE_ALIGN) unsigned char plant[ARC_PLANT_STORAGE];
+    _Alignas(ARC_STORAGE_ALIGN) unsigned char reference[ARC_REFERENCE_STORAGE];
+} instance_memory;
+
+/* ---- The controller step on a painted stack of its own ----------------------------------- */
+
+#define STEP_STACK_BYTES (64 * 1024)
+#define PAINT 0xA5C3F00Du
+
+/* AAPCS wants an 8-byte aligned stack pointer; the optimised code relies on it. */
+static _Alignas(16) uint32_t step_stack[STEP_STACK_BYTES / 4];
+static ucontext_t main_ctx, step_ctx;
+static struct {
+    ArcController *c;
+    const ArcMeasurement *m;
+    const ArcReference *r;
+    double dt;
+    ArcCommands *out;
+    int rc;
+} call;
+static uintptr_t coroutine_frame; /* address of a local of the coroutine's own frame */
+
+static void step_coroutine(void) {
+    volatile int here = 0;
+    coroutine_frame = (uintptr_t)&here;
+    for (;;) {
+        call.rc = arc_controller_step(call.c, call.m, call.r, call.dt, call.out);
+        swapcontext(&step_ctx, &main_ctx);
+    }
+}
+
+static int painted_step(ArcController *c, const ArcMeasurement *m, const ArcReference *r,
+                        double dt, ArcCommands *out) {
+    call.c = c;
+    call.m = m;
+    call.r = r;
+    call.dt = dt;
+    call.out = out;
+    swapcontext(&main_ctx, &step_ctx);
+    return call.rc;
+}
+
+static void paint_step_stack(void) {
+    for (size_t i = 0; i < sizeof step_stack / 4; i++) {
+        ((volatile uint32_t *)step_stack)[i] = PAINT;
+    }
+    getcontext(&step_ctx);
+    step_ctx.uc_stack.ss_sp = step_stack;
+    step_ctx.uc_stack.ss_size = sizeof step_stack;
+    step_ctx.uc_link = NULL;
+    makecontext(&step_ctx, step_coroutine, 0);
+}
+
+/* Bytes from the lowest word written on the step stack up to `top`. */
+static size_t stack_used_below(uintptr_t top) {
+    size_t i = 0;
+    while (i < sizeof step_stack / 4 && ((volatile uint32_t *)step_stack)[i] == PAINT) {
+        i++;
+    }
+    return (size_t)(top - (uintptr_t)&step_stack[i]);
+}
+
+/* ---- One flight --------------------------------------------------------------------------- */
+
+typedef struct {
+    long steps;
+    long payload_step;
+    int painted;   /* run the step on the painted stack */
+    uint64_t digest;
+    long flown;
+    long rejected;
+    double state[12];
+    double theta_hat[4];
+    int error;     /* first unexpected result code, 0 if none */
+} flight;
+
+__attribute__((noinline)) static void fly(flight *f) {
+    instance_memory *mem = aligned_alloc(ARC_STORAGE_ALIGN, sizeof *mem);
+    if (!mem) {
+        f->error = -100;
+        return;
+    }
+    ArcVehicle vehicle;
+    ArcConfig config;
+    ArcProfiles profiles;
+    memset(&profiles, 0, sizeof profiles);
+    profiles.z.count = 1;
+    profiles.z.items[0].kind = ARC_SETPOINT_STEP;
+    profiles.z.items[0].at = 1.0;
+    profiles.z.items[0].to = 1.0;
+
+    ArcController *c = NULL;
+    ArcPlant *p = NULL;
+    ArcReferenceGenerator *g = NULL;
+    int rc = arc_vehicle_qball2(&vehicle);
+    if (rc == ARC_OK) rc = arc_config_default(&vehicle, &config);
+    if (rc == ARC_OK) rc = arc_controller_init(mem->controller, sizeof mem->controller, &config, &c);
+    if (rc == ARC_OK) rc = arc_plant_init(mem->plant, sizeof mem->plant, &vehicle, 1, &p);
+    if (rc == ARC_OK)
+        rc = arc_reference_init(mem->reference, sizeof mem->reference, &profiles, 4.0, 1e-3, &g);
+    f->error = rc;
+    if (rc != ARC_OK) {
+        free(mem);
+        return;
+    }
+
+    const double dt = 1e-3;
+    ArcState s;
+    memset(&s, 0, sizeof s);
+    fnv1a h;
+    fnv_init(&h);
+    f->flown = 0;
+    f->rejected = 0;
+    for (long k = 0; k < f->steps; k++) {
+        if (k == f->payload_step) {
+            rc = arc_plant_attach_payload(p, 0.4, 0.0, 0.0, 0.0);
+            if (rc != ARC_OK) break;
+        }
+        ArcReference r;
+        ArcMeasurement m;
+        ArcCommands w;
+        rc = arc_reference_sample(g, &r);
+        if (rc == ARC_OK) rc = arc_measurement_from_state(&s, &m);
+        if (rc != ARC_OK) break;
+        rc = f->painted ? painted_step(c, &m, &r, dt, &w) : arc_controller_step(c, &m, &r, dt, &w);
+        if (rc == ARC_INPUT_REJECTED) {
+            f->rejected++;
+        } else if (rc != ARC_OK) {
+            break;
+        }
+        fnv_doubles(&h, s.s, 12);
+        fnv_doubles(&h, w.w, 4);
+        f->flown = k + 1;
+        rc = arc_plant_step(p, &s, &w, dt, &s);
+        if (rc == ARC_OK) rc = arc_reference_advance(g);
+        if (rc != ARC_OK) break;
+    }
+    if (rc != ARC_INPUT_REJECTED) f->error = rc;
+    fnv_doubles(&h, s.s, 12);
+    f->digest = h.h;
+    memcpy(f->state, s.s, sizeof f->state);
+    ArcStatus st;
+    if (arc_controller_status(c, &st) == ARC_OK) {
+        memcpy(f->theta_hat, st.theta_hat, sizeof f->theta_hat);
+    } else {
+        f->error = -101;
+    }
+    free(mem);
+}
+
+static void *fly_thread(void *arg) {
+    fly((flight *)arg);
+    return NULL;
+}
+
+/* ---- The error codes, seen from C ------------------------------------------------------- */
+
+static void check_error_codes(void) {
+    static _Alignas(ARC_STORAGE_ALIGN) unsigned char mem[ARC_CONTROLLER_STORAGE + 16];
+    ArcVehicle v;
+    ArcConfig cfg;
+    ArcController *c = NULL;
+    CHECK(arc_ffi_abi_version() == ARC_FFI_ABI_VERSION, "library %u, header %u",
+          arc_ffi_abi_version(), (unsigned)ARC_FFI_ABI_VERSION);
+    CHECK(arc_controller_size() <= ARC_CONTROLLER_STORAGE, "%zu", arc_controller_size());
+    CHECK(arc_plant_size() <= ARC_PLANT_STORAGE, "%zu", arc_plant_size());
+    CHECK(arc_reference_size() <= ARC_REFERENCE_STORAGE, "%zu", arc_reference_size());
+    CHECK(ARC_STORAGE_ALIGN % arc_controller_align() == 0, "%zu", arc_controller_align());
+    CHECK(arc_vehicle_qball2(NULL) == ARC_ERR_NULL, "");
+    CHECK(arc_vehicle_qball2(&v) == ARC_OK, "");
+    CHECK(arc_config_default(&v, &cfg) == ARC_OK, "");
+
+    CHECK(arc_controller_init(NULL, sizeof mem, &cfg, &c) == ARC_ERR_NULL, "");
+    CHECK(arc_controller_init(mem, sizeof mem, NULL, &c) == ARC_ERR_NULL, "");
+    CHECK(arc_controller_init(mem + 4, sizeof mem - 4, &cfg, &c) == ARC_ERR_MISALIGNED, "");
+    CHECK(arc_controller_init(mem, arc_controller_size() - 1, &cfg, &c) == ARC_ERR_TOO_SMALL, "");
+    CHECK(c == NULL, "no handle on error");
+
+    ArcMeasurement m;
+    ArcReference r;
+    ArcCommands w, w0;
+    ArcStatus st;
+    memset(&m, 0, sizeof m);
+    memset(&r, 0, sizeof r);
+    m.position[2] = 1.0;
+    r.z[0] = 1.0;
+    CHECK(arc_controller_step((ArcController *)mem, &m, &r, 1e-3, &w) == ARC_ERR_NOT_INITIALIZED,
+          "");
+
+    ArcConfig bad = cfg;
+    bad.gains.k2 = NAN;
+    CHECK(arc_controller_init(mem, sizeof mem, &bad, &c) == ARC_ERR_INVALID, "");
+    bad = cfg;
+    bad.bounds.theta_min[0] = bad.bounds.theta_max[0];
+    CHECK(arc_controller_init(mem, sizeof mem, &bad, &c) == ARC_ERR_INVALID, "");
+    bad = cfg;
+    bad.safety.land_detector = 7;
+    CHECK(arc_controller_init(mem, sizeof mem, &bad, &c) == ARC_ERR_INVALID, "");
+    CHECK(cfg.safety.hold_timeout > 0.0 && cfg.safety.land_detector == 1, "default safety");
+
+    CHECK(arc_controller_init(mem, sizeof mem, &cfg, &c) == ARC_OK, "");
+    CHECK((void *)c == (void *)mem, "the handle is the block");
+    CHECK(arc_controller_step(NULL, &m, &r, 1e-3, &w) == ARC_ERR_NULL, "");
+    CHECK(arc_controller_step(c, NULL, &r, 1e-3, &w) == ARC_ERR_NULL, "");
+    CHECK(arc_controller_step(c, &m, NULL, 1e-3, &w) == ARC_ERR_NULL, "");
+    CHECK(arc_controller_step(c, &m, &r, 1e-3, NULL) == ARC_ERR_NULL, "");
+    CHECK(arc_controller_step((ArcController *)(mem + 4), &m, &r, 1e-3, &w) == ARC_ERR_MISALIGNED,
+          "");
+    CHECK(arc_controller_step(c, &m, &r, 1e-3, &w0) == ARC_OK, "");
+    CHECK(w0.w[0] > 0.0 && w0.w[0] < 1.0, "%g", w0.w[0]);
+
+    /* A non-finite reference or dt is rejected: the previous command is held and flagged. */
+    double bad_values[] = {NAN, INFINITY, -INFINITY};
+    for (int i = 0; i < 3; i++) {
+        ArcReference rr = r;
+        rr.psi[3] = bad_values[i];
+        w.w[0] = -1.0;
+        CHECK(arc_controller_step(c, &m, &rr, 1e-3, &w) == ARC_INPUT_REJECTED, "value %g",
+              bad_values[i]);
+        CHECK(memcmp(&w, &w0, sizeof w) == 0, "command held");
+        CHECK(arc_controller_status(c, &st) == ARC_OK, "status");
+        CHECK(st.flags & ARC_FLAG_INPUT_REJECTED, "flags %u", st.flags);
+        w.w[0] = -1.0;
+        CHECK(arc_controller_step(c, &m, &r, bad_values[i], &w) == ARC_INPUT_REJECTED, "dt %g",
+              bad_values[i]);
+        CHECK(memcmp(&w, &w0, sizeof w) == 0, "command held");
+    }
+    CHECK(arc_controller_step(c, &m, &r, 0.0, &w) == ARC_INPUT_REJECTED, "dt 0");
+    /* A non-finite measurement: whatever the core makes of it (held measurement, held command,
+       failsafe), the result code says which and the command stays in [0, 1]. */
+    for (int i = 0; i < 12; i++) {
+        ArcMeasurement mm = m;
+        double *v = i < 3 ? mm.position : i < 6 ? mm.velocity : i < 9 ? mm.euler : mm.body_rates;
+        v[i % 3] = NAN;
+        int rc = arc_controller_step(c, &mm, &r, 1e-3, &w);
+        CHECK(rc == ARC_OK || rc == ARC_INPUT_REJECTED, "component %d: %d", i, rc);
+        CHECK(arc_controller_status(c, &st) == ARC_OK, "status");
+        CHECK((rc == ARC_INPUT_REJECTED) == ((st.flags & ARC_FLAG_INPUT_REJECTED) != 0),
+              "component %d: code %d, flags %u", i, rc, st.flags);
+        int in_range = 1;
+        for (int k = 0; k < 4; k++) in_range &= w.w[k] >= 0.0 && w.w[k] <= 1.0;
+        CHECK(in_range, "component %d: command out of [0, 1]", i);
+    }
+    CHECK(arc_controller_step(c, &m, &r, 1e-3, &w) == ARC_OK, "good input again");
+
+    /* Configuration. */
+    ArcGains g = cfg.gains;
+    g.eps1 = -1.0;
+    CHECK(arc_controller_set_gains(c, &g) == ARC_ERR_INVALID, "");
+    g = cfg.gains;
+    g.gamma1 = 0.0;
+    CHECK(arc_controller_set_gains(c, &g) == ARC_OK, "");
+    ArcOuterGains o = cfg.outer;
+    o.tilt_max = 2.0;
+    CHECK(arc_controller_set_outer_gains(c, &o) == ARC_ERR_INVALID, "");
+    ArcBounds b = cfg.bounds;
+    b.theta0[1] = INFINITY;
+    CHECK(arc_controller_set_bounds(c, &b) == ARC_ERR_INVALID, "");
+    CHECK(arc_controller_set_bounds(c, &cfg.bounds) == ARC_OK, "");
+    ArcConfig got;
+    CHECK(arc_controller_config(c, &got) == ARC_OK, "");
+    CHECK(got.gains.gamma1 == 0.0 && got.gains.k1 == cfg.gains.k1, "");
+    CHECK(arc_controller_reset(c) == ARC_OK, "");
+    CHECK(arc_controller_status(c, &st) == ARC_OK, "");
+    CHECK(memcmp(st.theta_hat, cfg.bounds.theta0, sizeof st.theta_hat) == 0, "reset");
+}
+
+/* ---- main --------------------------------------------------------------------------------- */
+
+int main(int argc, char **argv) {
+    double duration = argc > 1 ? atof(argv[1]) : 30.0;
+    double payload_at = argc > 2 ? atof(argv[2]) : 15.0;
+    const char *mode = argc > 3 ? argv[3] : "all";
+    int all = strcmp(mode, "all") == 0;
+    if (!(duration >= 0.0) || !(payload_at >= 0.0) || (!all && strcmp(mode, "flight") != 0)) {
+        fprintf(stderr, "usage: flight_test [DURATION_S [PAYLOAD_AT_S [all|flight]]]\n");
+        return 2;
+    }
+    long steps = lround(duration / 1e-3);
+    long payload_step = lround(payload_at / 1e-3);
+
+    if (all) check_error_codes();
+
+    flight f = {.steps = steps, .payload_step = payload_step, .painted = all};
+    if (all) paint_step_stack();
+    fly(&f);
+    CHECK(f.error == ARC_OK, "flight result code %d", f.error);
+    CHECK(f.flown == steps, "flew %ld of %ld periods", f.flown, steps);
+    CHECK(f.rejected == 0, "%ld periods rejected", f.rejected);
+    printf("scenario: %ld periods of 0.001 s, payload 0.4 kg from period %ld\n", steps,
+           payload_step);
+    printf("digest: %016llx\n", (unsigned long long)f.digest);
+    printf("memory: controller %zu bytes (align %zu), plant %zu (align %zu), reference %zu "
+           "(align %zu)\n",
+           arc_controller_size(), arc_controller_align(), arc_plant_size(), arc_plant_align(),
+           arc_reference_size(), arc_reference_align());
+    printf("periods flown: %ld\n", f.flown);
+    printf("final position: [%.9f, %.9f, %.9f] m\n", f.state[0], f.state[1], f.state[2]);
+    printf("final theta_hat: [%.9f, %.9f, %.9f, %.9f]\n", f.theta_hat[0], f.theta_hat[1],
+           f.theta_hat[2], f.theta_hat[3]);
+
+    if (all) {
+        uintptr_t top = (uintptr_t)step_stack + sizeof step_stack;
+        size_t total = stack_used_below(top);
+        size_t step = stack_used_below(coroutine_frame);
+        CHECK(total < sizeof step_stack - 1024, "the painted stack was nearly exhausted");
+        printf("stack: arc_controller_step used at most %zu bytes below its caller's frame "
+               "(%zu bytes of the %d-byte coroutine stack in all), over %ld steps\n",
+               step, total, STEP_STACK_BYTES, f.flown);
+
+        /* Two more instances at once on two threads: no shared state, the same bits. */
+        flight t[2] = {{.steps = steps, .payload_step = payload_step},
+                       {.steps = steps, .payload_step = payload_step}};
+        pthread_t th[2];
+        for (int i = 0; i < 2; i++) CHECK(pthread_create(&th[i], NULL, fly_thread, &t[i]) == 0, "");
+        for (int i = 0; i < 2; i++) {
+            pthread_join(th[i], NULL);
+            CHECK(t[i].error == ARC_OK, "thread %d: %d", i, t[i].error);
+            CHECK(t[i].digest == f.digest, "thread %d digest %016llx", i,
+                  (unsigned long long)t[i].digest);
+        }
+        printf("threads: 2 instances flown concurrently gave the same digest\n");
+    }
+    printf("C ABI test: %d passed, %d failed\n", passed, failed);
+    return failed == 0 ? 0 : 1;
+}

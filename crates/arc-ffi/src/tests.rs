@@ -1,0 +1,659 @@
+//! The C ABI on the host: every pointer and value check, and the same bits as the Rust API.
+
+use super::*;
+use arc_core::reference::Profile as CoreProfile;
+use std::vec;
+use std::vec::Vec;
+
+/// A zeroed, 8-byte aligned block of at least `bytes` bytes.
+fn block(bytes: usize) -> Vec<u64> {
+    vec![0u64; bytes.div_ceil(8) + 1]
+}
+
+fn qball2() -> ArcVehicle {
+    let mut v = ArcVehicle::default();
+    assert_eq!(unsafe { arc_vehicle_qball2(&mut v) }, ARC_OK);
+    v
+}
+
+fn default_config() -> ArcConfig {
+    let mut c = ArcConfig::default();
+    assert_eq!(unsafe { arc_config_default(&qball2(), &mut c) }, ARC_OK);
+    c
+}
+
+fn controller(mem: &mut [u64]) -> *mut ArcController {
+    let mut h = core::ptr::null_mut();
+    let code = unsafe {
+        arc_controller_init(
+            mem.as_mut_ptr().cast(),
+            mem.len() * 8,
+            &default_config(),
+            &mut h,
+        )
+    };
+    assert_eq!(code, ARC_OK);
+    assert_eq!(h.cast::<u64>(), mem.as_mut_ptr());
+    h
+}
+
+fn hover_input() -> (ArcMeasurement, ArcReference) {
+    let mut m = ArcMeasurement::default();
+    m.position[2] = 1.0;
+    let mut r = ArcReference::default();
+    r.z[0] = 1.0;
+    (m, r)
+}
+
+fn paper_profiles() -> ArcProfiles {
+    let mut p = ArcProfiles::default();
+    p.z.count = 1;
+    p.z.items[0] = ArcSetpoint {
+        kind: ARC_SETPOINT_STEP,
+        reserved: 0,
+        at: 1.0,
+        to: 1.0,
+        rate: 0.0,
+    };
+    p
+}
+
+#[test]
+fn queries() {
+    assert_eq!(arc_ffi_abi_version(), ARC_FFI_ABI_VERSION);
+    for (size, align, storage) in [
+        (
+            arc_controller_size(),
+            arc_controller_align(),
+            ARC_CONTROLLER_STORAGE,
+        ),
+        (arc_plant_size(), arc_plant_align(), ARC_PLANT_STORAGE),
+        (
+            arc_reference_size(),
+            arc_reference_align(),
+            ARC_REFERENCE_STORAGE,
+        ),
+    ] {
+        assert!(size > 8 && size <= storage);
+        assert_eq!(ARC_STORAGE_ALIGN % align, 0);
+        assert!(align.is_power_of_two() && align >= 8);
+        assert_eq!(size % align, 0);
+    }
+}
+
+#[test]
+fn the_default_configuration_is_the_core_one() {
+    let c = default_config();
+    let core = ctl::ArcConfig::for_vehicle(&Vehicle::qball2());
+    assert_eq!(c.to_core().unwrap(), core);
+    assert_eq!(ArcConfig::from_core(&core), c);
+    let v = qball2();
+    assert_eq!(v.mass, 1.73);
+    assert_eq!(v.inertia, [0.3, 0.0, 0.0, 0.0, 0.3, 0.0, 0.0, 0.0, 0.4]);
+}
+
+#[test]
+fn a_bad_vehicle_is_refused() {
+    let mut c = ArcConfig::default();
+    let mut v = qball2();
+    v.inertia[1] = 0.2; // not symmetric
+    assert_eq!(unsafe { arc_config_default(&v, &mut c) }, ARC_ERR_INVALID);
+    let mut v = qball2();
+    v.mass = f64::NAN;
+    assert_eq!(unsafe { arc_config_default(&v, &mut c) }, ARC_ERR_INVALID);
+    assert_eq!(c, ArcConfig::default(), "nothing written");
+    assert_eq!(
+        unsafe { arc_config_default(core::ptr::null(), &mut c) },
+        ARC_ERR_NULL
+    );
+    assert_eq!(
+        unsafe { arc_config_default(&qball2(), core::ptr::null_mut()) },
+        ARC_ERR_NULL
+    );
+    assert_eq!(
+        unsafe { arc_vehicle_qball2(core::ptr::null_mut()) },
+        ARC_ERR_NULL
+    );
+}
+
+#[test]
+fn init_checks_its_pointers_and_the_size() {
+    let cfg = default_config();
+    let size = arc_controller_size();
+    let mut mem = block(size);
+    let base = mem.as_mut_ptr().cast::<u8>();
+    let mut h = core::ptr::null_mut();
+    unsafe {
+        assert_eq!(
+            arc_controller_init(core::ptr::null_mut(), size, &cfg, &mut h),
+            ARC_ERR_NULL
+        );
+        assert_eq!(
+            arc_controller_init(base.cast(), size, core::ptr::null(), &mut h),
+            ARC_ERR_NULL
+        );
+        assert_eq!(
+            arc_controller_init(base.cast(), size, &cfg, core::ptr::null_mut()),
+            ARC_ERR_NULL
+        );
+        assert_eq!(
+            arc_controller_init(base.add(4).cast(), size, &cfg, &mut h),
+            ARC_ERR_MISALIGNED
+        );
+        assert_eq!(
+            arc_controller_init(base.cast(), size - 1, &cfg, &mut h),
+            ARC_ERR_TOO_SMALL
+        );
+        // A misaligned config pointer.
+        let mut raw = block(size_of::<ArcConfig>() + 8);
+        let p = raw.as_mut_ptr().cast::<u8>().add(1).cast::<ArcConfig>();
+        p.write_unaligned(cfg);
+        assert_eq!(
+            arc_controller_init(base.cast(), size, p, &mut h),
+            ARC_ERR_MISALIGNED
+        );
+        assert!(h.is_null(), "no handle on error");
+        assert_eq!(arc_controller_init(base.cast(), size, &cfg, &mut h), ARC_OK);
+        assert_eq!(h.cast::<u8>(), base);
+    }
+}
+
+#[test]
+fn a_bad_configuration_is_refused_and_unseats_the_old_instance() {
+    let mut mem = block(arc_controller_size());
+    let h = controller(&mut mem);
+    let (m, r) = hover_input();
+    let mut w = ArcCommands::default();
+    assert_eq!(
+        unsafe { arc_controller_step(h, &m, &r, 1e-3, &mut w) },
+        ARC_OK
+    );
+    let mut cfg = default_config();
+    cfg.gains.k1 = f64::NAN;
+    let mut h2 = core::ptr::null_mut();
+    let code =
+        unsafe { arc_controller_init(mem.as_mut_ptr().cast(), mem.len() * 8, &cfg, &mut h2) };
+    assert_eq!(code, ARC_ERR_INVALID);
+    assert!(h2.is_null());
+    assert_eq!(
+        unsafe { arc_controller_step(h, &m, &r, 1e-3, &mut w) },
+        ARC_ERR_NOT_INITIALIZED
+    );
+    // Bounds out of order, θ̂(0) outside the box, tilt limit at π/2, failsafe settings.
+    let mut bad = [default_config(); 6];
+    bad[0].bounds.theta_min[1] = bad[0].bounds.theta_max[1] + 1.0;
+    bad[1].bounds.theta0[3] = bad[1].bounds.theta_max[3] * 2.0;
+    bad[2].outer.tilt_max = core::f64::consts::FRAC_PI_2;
+    bad[3].safety.land_detector = 2;
+    bad[4].safety.hold_timeout = 0.0;
+    bad[5].safety.ground_z = f64::NAN;
+    for c in bad {
+        let code =
+            unsafe { arc_controller_init(mem.as_mut_ptr().cast(), mem.len() * 8, &c, &mut h2) };
+        assert_eq!(code, ARC_ERR_INVALID);
+    }
+}
+
+#[test]
+fn handles_that_were_never_initialised_are_refused() {
+    let mut mem = block(arc_controller_size());
+    let h = mem.as_mut_ptr().cast::<ArcController>();
+    let (m, r) = hover_input();
+    let mut w = ArcCommands::default();
+    let mut st = ArcStatus::default();
+    unsafe {
+        assert_eq!(
+            arc_controller_step(h, &m, &r, 1e-3, &mut w),
+            ARC_ERR_NOT_INITIALIZED
+        );
+        assert_eq!(arc_controller_status(h, &mut st), ARC_ERR_NOT_INITIALIZED);
+        assert_eq!(arc_controller_reset(h), ARC_ERR_NOT_INITIALIZED);
+        assert_eq!(
+            arc_controller_step(core::ptr::null_mut(), &m, &r, 1e-3, &mut w),
+            ARC_ERR_NULL
+        );
+        let odd = mem.as_mut_ptr().cast::<u8>().add(4).cast::<ArcController>();
+        assert_eq!(
+            arc_controller_step(odd, &m, &r, 1e-3, &mut w),
+            ARC_ERR_MISALIGNED
+        );
+        // A plant's handle is not a controller's.
+        let mut pmem = block(arc_plant_size());
+        let mut p = core::ptr::null_mut();
+        assert_eq!(
+            arc_plant_init(
+                pmem.as_mut_ptr().cast(),
+                pmem.len() * 8,
+                &qball2(),
+                1,
+                &mut p
+            ),
+            ARC_OK
+        );
+        assert_eq!(
+            arc_controller_step(p.cast(), &m, &r, 1e-3, &mut w),
+            ARC_ERR_NOT_INITIALIZED
+        );
+        assert_eq!(arc_plant_release_payload(h.cast()), ARC_ERR_NOT_INITIALIZED);
+    }
+    assert_eq!(w, ArcCommands::default(), "never written");
+}
+
+#[test]
+fn step_checks_every_pointer_before_doing_anything() {
+    let mut mem = block(arc_controller_size());
+    let h = controller(&mut mem);
+    let (m, r) = hover_input();
+    let sentinel = ArcCommands { w: [-7.0; 4] };
+    let mut w = sentinel;
+    let mut before = ArcStatus::default();
+    let mut after = ArcStatus::default();
+    unsafe {
+        assert_eq!(arc_controller_status(h, &mut before), ARC_OK);
+        assert_eq!(
+            arc_controller_step(h, core::ptr::null(), &r, 1e-3, &mut w),
+            ARC_ERR_NULL
+        );
+        assert_eq!(
+            arc_controller_step(h, &m, core::ptr::null(), 1e-3, &mut w),
+            ARC_ERR_NULL
+        );
+        assert_eq!(
+            arc_controller_step(h, &m, &r, 1e-3, core::ptr::null_mut()),
+            ARC_ERR_NULL
+        );
+        let mut raw = block(size_of::<ArcMeasurement>() + 8);
+        let pm = raw
+            .as_mut_ptr()
+            .cast::<u8>()
+            .add(4)
+            .cast::<ArcMeasurement>();
+        pm.write_unaligned(m);
+        assert_eq!(
+            arc_controller_step(h, pm, &r, 1e-3, &mut w),
+            ARC_ERR_MISALIGNED
+        );
+        let mut rawo = block(size_of::<ArcCommands>() + 8);
+        let po = rawo.as_mut_ptr().cast::<u8>().add(2).cast::<ArcCommands>();
+        assert_eq!(arc_controller_step(h, &m, &r, 1e-3, po), ARC_ERR_MISALIGNED);
+        assert_eq!(
+            arc_controller_status(h, core::ptr::null_mut()),
+            ARC_ERR_NULL
+        );
+        assert_eq!(arc_controller_status(h, &mut after), ARC_OK);
+    }
+    assert_eq!(w, sentinel, "output untouched");
+    assert_eq!(before, after, "controller untouched");
+}
+
+/// Every bad measurement, reference and dt, each after one good period: (measurement,
+/// reference, dt, whether the core's contract is to reject it and hold the command).
+fn bad_inputs() -> Vec<(ArcMeasurement, ArcReference, f64, bool)> {
+    let (m, r) = hover_input();
+    let mut cases = Vec::new();
+    for i in 0..12 {
+        for bad in [f64::NAN, f64::INFINITY, f64::NEG_INFINITY] {
+            let mut mm = m;
+            let slot = match i / 3 {
+                0 => &mut mm.position,
+                1 => &mut mm.velocity,
+                2 => &mut mm.euler,
+                _ => &mut mm.body_rates,
+            };
+            slot[i % 3] = bad;
+            // What the core does with a missing measurement (hold it, stand in for it, descend)
+            // is the core's business: the C ABI only has to pass it through.
+            cases.push((mm, r, 1e-3, false));
+        }
+    }
+    for i in 0..16 {
+        let mut rr = r;
+        let ch = match i / 4 {
+            0 => &mut rr.x,
+            1 => &mut rr.y,
+            2 => &mut rr.z,
+            _ => &mut rr.psi,
+        };
+        ch[i % 4] = f64::NAN;
+        cases.push((m, rr, 1e-3, true));
+    }
+    for dt in [f64::NAN, f64::INFINITY, 0.0, -1e-3] {
+        cases.push((m, r, dt, true));
+    }
+    let mut upright = m;
+    upright.euler[0] = core::f64::consts::FRAC_PI_2;
+    cases.push((upright, r, 1e-3, false));
+    cases
+}
+
+#[test]
+fn unusable_inputs_give_what_the_core_gives_and_a_rejection_holds_the_command() {
+    let (m, r) = hover_input();
+    let mut rejected = 0;
+    for (mm, rr, dt, must_reject) in bad_inputs() {
+        let mut mem = block(arc_controller_size());
+        let h = controller(&mut mem);
+        let mut core = ctl::ArcController::new(default_config().to_core().unwrap()).unwrap();
+        let mut w0 = ArcCommands::default();
+        let mut st0 = ArcStatus::default();
+        unsafe {
+            assert_eq!(arc_controller_step(h, &m, &r, 1e-3, &mut w0), ARC_OK);
+            assert_eq!(arc_controller_status(h, &mut st0), ARC_OK);
+        }
+        assert_eq!(core.step(&m.to_core(), &r.to_core(), 1e-3), w0.w);
+        assert!(w0.w.iter().all(|x| *x > 0.0 && *x < 1.0));
+        assert_eq!(st0.flags & ARC_FLAG_INPUT_REJECTED, 0);
+
+        let mut w = ArcCommands { w: [-1.0; 4] };
+        let mut st = ArcStatus::default();
+        let code = unsafe { arc_controller_step(h, &mm, &rr, dt, &mut w) };
+        assert_eq!(unsafe { arc_controller_status(h, &mut st) }, ARC_OK);
+        let want = core.step(&mm.to_core(), &rr.to_core(), dt);
+        assert_eq!(w.w, want, "{mm:?} {rr:?} {dt}");
+        assert_eq!(st, ArcStatus::from_core(core.status()));
+        let is_rejected = st.flags & ARC_FLAG_INPUT_REJECTED != 0;
+        assert_eq!(
+            code,
+            if is_rejected {
+                ARC_INPUT_REJECTED
+            } else {
+                ARC_OK
+            }
+        );
+        if must_reject {
+            rejected += 1;
+            assert!(is_rejected, "{rr:?} {dt}");
+            assert_eq!(w, w0, "the previous command is held");
+            assert_eq!(st.theta_hat, st0.theta_hat, "nothing adapted");
+        }
+        assert!(w.w.iter().all(|x| (0.0..=1.0).contains(x)), "{w:?}");
+        // And a good input afterwards runs normally.
+        let mut w = ArcCommands::default();
+        assert_eq!(
+            unsafe { arc_controller_step(h, &m, &r, 1e-3, &mut w) },
+            ARC_OK
+        );
+    }
+    assert_eq!(rejected, 20);
+}
+
+#[test]
+fn gains_and_bounds_are_validated_and_applied() {
+    let mut mem = block(arc_controller_size());
+    let h = controller(&mut mem);
+    let cfg = default_config();
+    let mut got = ArcConfig::default();
+    unsafe {
+        let mut g = cfg.gains;
+        g.eps4 = 0.0;
+        assert_eq!(arc_controller_set_gains(h, &g), ARC_ERR_INVALID);
+        g.eps4 = f64::NAN;
+        assert_eq!(arc_controller_set_gains(h, &g), ARC_ERR_INVALID);
+        g = cfg.gains;
+        g.gamma1 = -1.0;
+        assert_eq!(arc_controller_set_gains(h, &g), ARC_ERR_INVALID);
+        assert_eq!(arc_controller_config(h, &mut got), ARC_OK);
+        assert_eq!(got, cfg, "refused gains change nothing");
+
+        g = cfg.gains;
+        g.gamma1 = 0.0;
+        g.k2 = 3.0;
+        assert_eq!(arc_controller_set_gains(h, &g), ARC_OK);
+        let mut o = cfg.outer;
+        o.kp = -o.kp;
+        assert_eq!(arc_controller_set_outer_gains(h, &o), ARC_ERR_INVALID);
+        o = cfg.outer;
+        o.tilt_max = 0.3;
+        assert_eq!(arc_controller_set_outer_gains(h, &o), ARC_OK);
+        let mut b = cfg.bounds;
+        b.theta_min[0] = f64::NAN;
+        assert_eq!(arc_controller_set_bounds(h, &b), ARC_ERR_INVALID);
+        b = cfg.bounds;
+        b.theta_min[2] = 0.0;
+        assert_eq!(arc_controller_set_bounds(h, &b), ARC_ERR_INVALID);
+        b = cfg.bounds;
+        b.theta0[0] = b.theta_max[0];
+        assert_eq!(arc_controller_set_bounds(h, &b), ARC_OK);
+        assert_eq!(arc_controller_config(h, &mut got), ARC_OK);
+        assert_eq!(got.gains, g);
+        assert_eq!(got.outer, o);
+        assert_eq!(got.bounds, b);
+        let mut st = ArcStatus::default();
+        assert_eq!(arc_controller_reset(h), ARC_OK);
+        assert_eq!(arc_controller_status(h, &mut st), ARC_OK);
+        assert_eq!(st.theta_hat, b.theta0);
+        assert_eq!(arc_controller_set_gains(h, core::ptr::null()), ARC_ERR_NULL);
+        assert_eq!(
+            arc_controller_set_bounds(h, core::ptr::null()),
+            ARC_ERR_NULL
+        );
+        assert_eq!(
+            arc_controller_set_outer_gains(h, core::ptr::null()),
+            ARC_ERR_NULL
+        );
+        assert_eq!(
+            arc_controller_config(h, core::ptr::null_mut()),
+            ARC_ERR_NULL
+        );
+    }
+}
+
+/// The paper's scenario for `steps` periods through the C ABI (plant, reference, controller),
+/// and the same through the Rust API; both return every command and the final status.
+fn fly_both(steps: usize) -> (Vec<[f64; 4]>, Vec<[f64; 4]>, ArcStatus, ctl::ArcStatus) {
+    let mut cmem = block(arc_controller_size());
+    let mut pmem = block(arc_plant_size());
+    let mut rmem = block(arc_reference_size());
+    let c = controller(&mut cmem);
+    let mut p = core::ptr::null_mut();
+    let mut g = core::ptr::null_mut();
+    unsafe {
+        assert_eq!(
+            arc_plant_init(
+                pmem.as_mut_ptr().cast(),
+                pmem.len() * 8,
+                &qball2(),
+                1,
+                &mut p
+            ),
+            ARC_OK
+        );
+        assert_eq!(
+            arc_reference_init(
+                rmem.as_mut_ptr().cast(),
+                rmem.len() * 8,
+                &paper_profiles(),
+                4.0,
+                1e-3,
+                &mut g
+            ),
+            ARC_OK
+        );
+    }
+    let v = Vehicle::qball2();
+    let mut plant = Plant::new(v, 1).unwrap();
+    let mut ctrl = ctl::ArcController::for_vehicle(&v).unwrap();
+    let flat = CoreProfile::constant(0.0).unwrap();
+    let mut z = flat;
+    z.push(Setpoint::Step { at: 1.0, to: 1.0 }).unwrap();
+    let mut reference = ReferenceGenerator::new([flat, flat, z, flat], 4.0, 1e-3).unwrap();
+
+    let (mut a, mut b) = (Vec::new(), Vec::new());
+    let mut s_ffi = ArcState::default();
+    let mut s = [0.0; 12];
+    for k in 0..steps {
+        if k == steps / 2 {
+            plant.attach(Payload::new(0.4, [0.0; 3]).unwrap());
+            assert_eq!(
+                unsafe { arc_plant_attach_payload(p, 0.4, 0.0, 0.0, 0.0) },
+                ARC_OK
+            );
+        }
+        let mut m = ArcMeasurement::default();
+        let mut r = ArcReference::default();
+        let mut w = ArcCommands::default();
+        unsafe {
+            assert_eq!(arc_measurement_from_state(&s_ffi, &mut m), ARC_OK);
+            assert_eq!(arc_reference_sample(g, &mut r), ARC_OK);
+            assert_eq!(arc_controller_step(c, &m, &r, 1e-3, &mut w), ARC_OK);
+            // In place: state_out may be state_in.
+            let sp: *mut ArcState = &mut s_ffi;
+            assert_eq!(arc_plant_step(p, sp, &w, 1e-3, sp), ARC_OK);
+            assert_eq!(arc_reference_advance(g), ARC_OK);
+        }
+        a.push(w.w);
+        let wr = ctrl.step(&Measurement::from_state(&s), &reference.sample(), 1e-3);
+        s = plant.step(&s, &wr, 1e-3).unwrap();
+        reference.advance();
+        b.push(wr);
+    }
+    assert_eq!(s_ffi.s, s);
+    let mut t = 0.0;
+    assert_eq!(unsafe { arc_reference_time(g, &mut t) }, ARC_OK);
+    assert_eq!(t, reference.time());
+    let mut st = ArcStatus::default();
+    assert_eq!(unsafe { arc_controller_status(c, &mut st) }, ARC_OK);
+    (a, b, st, *ctrl.status())
+}
+
+#[test]
+fn the_c_abi_flies_the_same_bits_as_the_rust_api() {
+    let (a, b, st, core_st) = fly_both(3_000);
+    assert_eq!(a, b);
+    assert_eq!(st, ArcStatus::from_core(&core_st));
+    assert_eq!(st.theta_hat, core_st.theta_hat);
+    assert!(
+        st.theta_hat[0]
+            < ArcConfig::from_core(&ctl::ArcConfig::for_vehicle(&Vehicle::qball2()))
+                .bounds
+                .theta0[0]
+    );
+}
+
+#[test]
+fn independent_instances_run_on_different_threads() {
+    let (want, ..) = fly_both(1_500);
+    let threads: Vec<_> = (0..4)
+        .map(|_| std::thread::spawn(|| fly_both(1_500).0))
+        .collect();
+    for t in threads {
+        assert_eq!(t.join().unwrap(), want);
+    }
+}
+
+#[test]
+fn plant_checks() {
+    let mut mem = block(arc_plant_size());
+    let mut p = core::ptr::null_mut();
+    let len = mem.len() * 8;
+    unsafe {
+        assert_eq!(
+            arc_plant_init(mem.as_mut_ptr().cast(), len, &qball2(), 0, &mut p),
+            ARC_ERR_INVALID
+        );
+        let mut v = qball2();
+        v.ct = -1.0;
+        assert_eq!(
+            arc_plant_init(mem.as_mut_ptr().cast(), len, &v, 1, &mut p),
+            ARC_ERR_INVALID
+        );
+        assert_eq!(
+            arc_plant_init(mem.as_mut_ptr().cast(), 8, &qball2(), 1, &mut p),
+            ARC_ERR_TOO_SMALL
+        );
+        assert_eq!(
+            arc_plant_init(mem.as_mut_ptr().cast(), len, &qball2(), 1, &mut p),
+            ARC_OK
+        );
+        assert_eq!(
+            arc_plant_attach_payload(p, -0.1, 0.0, 0.0, 0.0),
+            ARC_ERR_INVALID
+        );
+        assert_eq!(
+            arc_plant_attach_payload(p, 0.1, f64::NAN, 0.0, 0.0),
+            ARC_ERR_INVALID
+        );
+        let mut s = ArcState::default();
+        s.s[2] = 1.0;
+        let w = ArcCommands { w: [0.5; 4] };
+        let mut out = ArcState::default();
+        assert_eq!(arc_plant_step(p, &s, &w, 1e-3, &mut out), ARC_OK);
+        assert!(out.s[5] < 0.0, "falls at w = 0.5");
+        s.s[7] = f64::NAN;
+        assert_eq!(arc_plant_step(p, &s, &w, 1e-3, &mut out), ARC_ERR_INVALID);
+        s.s[7] = 0.0;
+        assert_eq!(arc_plant_step(p, &s, &w, 0.0, &mut out), ARC_ERR_INVALID);
+        let bad_w = ArcCommands {
+            w: [0.5, f64::NAN, 0.5, 0.5],
+        };
+        assert_eq!(
+            arc_plant_step(p, &s, &bad_w, 1e-3, &mut out),
+            ARC_ERR_INVALID
+        );
+        assert_eq!(
+            arc_plant_step(p, &s, &w, 1e-3, core::ptr::null_mut()),
+            ARC_ERR_NULL
+        );
+        assert_eq!(
+            arc_measurement_from_state(core::ptr::null(), &mut ArcMeasurement::default()),
+            ARC_ERR_NULL
+        );
+    }
+}
+
+#[test]
+fn reference_checks() {
+    let mut mem = block(arc_reference_size());
+    let len = mem.len() * 8;
+    let mut g = core::ptr::null_mut();
+    let init = |p: &ArcProfiles, omega: f64, dt: f64, mem: &mut [u64], g: &mut *mut _| unsafe {
+        arc_reference_init(mem.as_mut_ptr().cast(), len, p, omega, dt, g)
+    };
+    let good = paper_profiles();
+    let mut too_many = good;
+    too_many.z.count = ARC_MAX_SETPOINTS as u32 + 1;
+    let mut kind = good;
+    kind.z.items[0].kind = 7;
+    let mut order = good;
+    order.z.count = 2;
+    order.z.items[1] = ArcSetpoint {
+        kind: ARC_SETPOINT_STEP,
+        reserved: 0,
+        at: 0.5,
+        to: 0.0,
+        rate: 0.0,
+    };
+    let mut ramp = good;
+    ramp.x.count = 1;
+    ramp.x.items[0] = ArcSetpoint {
+        kind: ARC_SETPOINT_RAMP,
+        reserved: 0,
+        at: 0.0,
+        to: 1.0,
+        rate: 0.0,
+    };
+    for bad in [too_many, kind, order, ramp] {
+        assert_eq!(init(&bad, 4.0, 1e-3, &mut mem, &mut g), ARC_ERR_INVALID);
+    }
+    assert_eq!(
+        init(&good, f64::NAN, 1e-3, &mut mem, &mut g),
+        ARC_ERR_INVALID
+    );
+    assert_eq!(init(&good, 4.0, -1e-3, &mut mem, &mut g), ARC_ERR_INVALID);
+    assert_eq!(init(&good, 4.0, 1e-3, &mut mem, &mut g), ARC_OK);
+    let mut r0 = ArcReference::default();
+    let mut r = ArcReference::default();
+    unsafe {
+        assert_eq!(arc_reference_sample(g, &mut r0), ARC_OK);
+        for _ in 0..1_500 {
+            assert_eq!(arc_reference_advance(g), ARC_OK);
+        }
+        assert_eq!(arc_reference_sample(g, &mut r), ARC_OK);
+        assert!(r.z[0] > 0.0 && r.z[1] > 0.0, "{r:?}");
+        assert_eq!(arc_reference_reset(g), ARC_OK);
+        assert_eq!(arc_reference_sample(g, &mut r), ARC_OK);
+        assert_eq!(r, r0);
+        assert_eq!(arc_reference_sample(g, core::ptr::null_mut()), ARC_ERR_NULL);
+        assert_eq!(arc_reference_time(g, core::ptr::null_mut()), ARC_ERR_NULL);
+    }
+}

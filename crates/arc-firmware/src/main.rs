@@ -1,0 +1,65 @@
+//! Flies the paper's scenario in the firmware loop of the `arc_firmware` library and prints its
+//! digest and a few numbers. `arc-firmware [DURATION_S [PAYLOAD_AT_S]]` (defaults 30 and 15).
+//!
+//! Built for the Cortex-A9 (`--profile firmware --target armv7-unknown-linux-gnueabihf`) and run
+//! under `qemu-arm -cpu cortex-a9`, it must print the same digest as the x86_64 build:
+//! scripts/test-arm.sh compares them.
+
+use std::process::ExitCode;
+
+use arc_firmware::{fly, Scenario};
+
+fn seconds(arg: Option<String>, default: f64) -> Result<f64, String> {
+    match arg {
+        None => Ok(default),
+        Some(a) => match a.parse::<f64>() {
+            Ok(v) if v.is_finite() && v >= 0.0 => Ok(v),
+            _ => Err(format!("not a duration in seconds: {a}")),
+        },
+    }
+}
+
+fn main() -> ExitCode {
+    let mut args = std::env::args().skip(1);
+    let mut sc = Scenario::paper();
+    let parsed =
+        seconds(args.next(), 30.0).and_then(|d| seconds(args.next(), 15.0).map(|p| (d, p)));
+    let (duration, payload_at) = match parsed {
+        Ok(v) => v,
+        Err(e) => {
+            eprintln!("arc-firmware: {e}\nusage: arc-firmware [DURATION_S [PAYLOAD_AT_S]]");
+            return ExitCode::from(2);
+        }
+    };
+    sc.steps = (duration / sc.dt).round() as u64;
+    sc.payload_step = (payload_at / sc.dt).round() as u64;
+    let s = match fly(&sc) {
+        Ok(s) => s,
+        Err(e) => {
+            eprintln!("arc-firmware: {e}");
+            return ExitCode::FAILURE;
+        }
+    };
+    let [x, y, z, ..] = s.final_state;
+    println!(
+        "scenario: {} periods of {} s, payload {} kg from period {}",
+        sc.steps, sc.dt, sc.payload_mass, sc.payload_step
+    );
+    println!("digest: {:016x}", s.digest);
+    println!("periods flown: {}", s.steps);
+    println!("final position: [{x:.9}, {y:.9}, {z:.9}] m");
+    println!(
+        "final theta_hat: [{:.9}, {:.9}, {:.9}, {:.9}]",
+        s.theta_hat[0], s.theta_hat[1], s.theta_hat[2], s.theta_hat[3]
+    );
+    println!("largest drop after the payload: {:.9} m", s.max_drop);
+    println!(
+        "periods rejected: {}, with a rotor saturated: {}",
+        s.rejected, s.saturated
+    );
+    if s.stopped {
+        eprintln!("arc-firmware: the plant refused a step; flight stopped");
+        return ExitCode::FAILURE;
+    }
+    ExitCode::SUCCESS
+}
