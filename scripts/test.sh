@@ -17,5 +17,6 @@ cargo clippy --quiet --workspace --all-targets -- -D warnings
 echo "== stubtest (the .pyi stub matches the extension)"
 .venv/bin/python -m mypy.stubtest quadarc._core
 bash scripts/test-arm.sh
+bash scripts/fuzz.sh
 echo "== pytest"
 .venv/bin/python -m pytest -q

@@ -155,6 +155,12 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def main(argv: Sequence[str] | None = None) -> int:
+    """Run the command line ``argv`` (default: sys.argv[1:]). Returns 0, or 2 after printing
+    "quadarc: error: ..." for a bad value; a malformed command line exits through argparse
+    (SystemExit 2 with the usage); an argv that is not a sequence of strings is a TypeError."""
+    if argv is not None and (isinstance(argv, (str, bytes)) or not isinstance(argv, Sequence)
+                             or not all(isinstance(a, str) for a in argv)):
+        raise TypeError(f"argv must be a sequence of strings, got {argv!r}")
     parser = build_parser()
     args = parser.parse_args(argv)
     try:

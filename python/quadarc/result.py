@@ -5,6 +5,8 @@ from __future__ import annotations
 
 import json
 import math
+import os
+import zipfile
 from pathlib import Path
 from typing import Any, Mapping
 
@@ -61,6 +63,18 @@ class FlightResult:
     """
 
     def __init__(self, name: str, metrics: Mapping[str, Any], log: Mapping[str, np.ndarray] | None, info: Mapping[str, Any] | None = None):
+        if not isinstance(name, str):
+            raise TypeError(f"name must be a str, got {type(name).__name__}")
+        if not isinstance(metrics, Mapping):
+            raise TypeError(f"metrics must be a dict, got {type(metrics).__name__}")
+        if log is not None:
+            if not isinstance(log, Mapping):
+                raise TypeError(f"log must be a dict of arrays or None, got {type(log).__name__}")
+            for k, v in log.items():
+                if not isinstance(k, str) or not isinstance(v, np.ndarray):
+                    raise TypeError(f"log must map names to numpy arrays, got {k!r}: {type(v).__name__}")
+        if info is not None and not isinstance(info, Mapping):
+            raise TypeError(f"info must be a dict or None, got {type(info).__name__}")
         self.name = name
         self.metrics = dict(metrics)
         self.log = dict(log) if log is not None else None
@@ -71,20 +85,29 @@ class FlightResult:
             raise ValueError("this flight ran without logs (log=False); fly it again with log=True")
         return self.log
 
+    def _field(self, name: str) -> np.ndarray:
+        log = self._need_log()
+        if name not in log:
+            raise ValueError(f"this result's log has no {name!r} array (it holds {', '.join(log) or 'nothing'})")
+        return log[name]
+
     def __getattr__(self, name: str) -> np.ndarray:
         # Log arrays as attributes: result.t, result.state, ...
-        if name in LOG_FIELDS and self.__dict__.get("log") is not None:
-            return self.__dict__["log"][name]
+        log = self.__dict__.get("log")
+        if name in LOG_FIELDS and log is not None and name in log:
+            return log[name]
         raise AttributeError(name)
 
     def series(self, name: str) -> np.ndarray:
         """One state component by name (e.g. ``"z"``), or ``"z_ref"``, ``"x_ref"``, ..."""
-        log = self._need_log()
+        if not isinstance(name, str):
+            raise TypeError(f"name must be a str, got {type(name).__name__}")
+        self._need_log()
         if name in STATE_NAMES:
-            return log["state"][:, STATE_NAMES.index(name)]
+            return self._field("state")[:, STATE_NAMES.index(name)]
         refs = {"x_ref": 0, "y_ref": 1, "z_ref": 2, "psi_ref": 3}
         if name in refs:
-            return log["reference"][:, refs[name], 0]
+            return self._field("reference")[:, refs[name], 0]
         raise ValueError(f"unknown series {name!r}; expected a state name {STATE_NAMES} or x_ref, y_ref, z_ref, psi_ref")
 
     def to_pandas(self) -> Any:
@@ -94,6 +117,9 @@ class FlightResult:
         except ImportError as e:  # pragma: no cover - depends on the environment
             raise ImportError("to_pandas() needs pandas: pip install pandas") from e
         log = self._need_log()
+        for k in ("t", "state", "reference", "setpoint", "w", "theta_hat", "theta_true", "u", "errors",
+                  "desired_tilt", "flags", "payload_mass"):
+            self._field(k)
         cols: dict[str, np.ndarray] = {}
         for i, n in enumerate(STATE_NAMES):
             cols[n] = log["state"][:, i]
@@ -119,14 +145,24 @@ class FlightResult:
         "overview". Returns the figure."""
         from quadarc import plotting
 
+        if not isinstance(kind, str):
+            raise TypeError(f"kind must be a str, got {type(kind).__name__}")
+        if ax is not None and not (hasattr(ax, "plot") and hasattr(ax, "figure")):
+            raise TypeError(f"ax must be a matplotlib Axes or None, got {type(ax).__name__}")
+        for k in ("t", "state", "reference", "w", "theta_hat", "theta_true"):
+            self._field(k)
         return plotting.plot_result(self, kind=kind, ax=ax)
 
     def save(self, path: str | Path) -> Path:
         """Write ``path`` (.npz with the logs) and ``path`` with .json (metrics and info)."""
-        p = Path(path)
-        p.parent.mkdir(parents=True, exist_ok=True)
+        p = _path(path)
         meta = {"name": self.name, "metrics": _to_json(self.metrics), "info": _to_json(self.info)}
-        p.with_suffix(".json").write_text(json.dumps(meta, indent=2, sort_keys=True))
+        try:
+            text = json.dumps(meta, indent=2, sort_keys=True)
+        except (TypeError, ValueError) as e:
+            raise TypeError(f"metrics and info must hold numbers, strings, lists and dicts only: {e}") from None
+        p.parent.mkdir(parents=True, exist_ok=True)
+        p.with_suffix(".json").write_text(text)
         if self.log is not None:
             np.savez_compressed(p.with_suffix(".npz"), **self.log)
         return p.with_suffix(".json")
@@ -134,15 +170,35 @@ class FlightResult:
     @classmethod
     def load(cls, path: str | Path) -> "FlightResult":
         """Read what ``save`` wrote."""
-        p = Path(path)
-        meta = json.loads(p.with_suffix(".json").read_text())
+        p = _path(path)
+        js = p.with_suffix(".json")
+        try:
+            meta = json.loads(js.read_text(encoding="utf-8"))
+        except (UnicodeDecodeError, json.JSONDecodeError) as e:
+            raise ValueError(f"{js}: not a saved FlightResult (not JSON: {e})") from None
+        if not (isinstance(meta, dict) and isinstance(meta.get("name"), str) and isinstance(meta.get("metrics"), dict)
+                and isinstance(meta.get("info", {}), dict)):
+            raise ValueError(f"{js}: not a saved FlightResult (needs 'name', 'metrics' and 'info')")
         npz = p.with_suffix(".npz")
         log = None
         if npz.exists():
-            with np.load(npz) as f:
-                log = {k: f[k] for k in f.files}
+            try:
+                # Opened here so that it is closed even when numpy fails to read it.
+                with open(npz, "rb") as fh, np.load(fh) as f:
+                    log = {k: f[k] for k in f.files}
+            except (ValueError, OSError, zipfile.BadZipFile, EOFError) as e:
+                raise ValueError(f"{npz}: not a saved FlightResult log: {e}") from None
         return cls(meta["name"], _from_json(meta["metrics"]), log, _from_json(meta.get("info", {})))
 
     def __repr__(self) -> str:
-        n = 0 if self.log is None else len(self.log["t"])
+        n = 0 if self.log is None else len(self.log.get("t", ()))
         return f"FlightResult(name={self.name!r}, samples={n}, duration={self.metrics.get('duration')})"
+
+
+def _path(path: Any) -> Path:
+    if not isinstance(path, (str, os.PathLike)):
+        raise TypeError(f"path must be a str or a path, got {type(path).__name__}")
+    p = Path(path)
+    if p.name in ("", ".", ".."):
+        raise ValueError(f"path must name a file, got {str(path)!r}")
+    return p

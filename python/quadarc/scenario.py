@@ -3,15 +3,25 @@ Rust core flies (``Scenario.to_spec``).
 
 Times in seconds, positions in metres, angles in radians, masses in kilograms. Setpoints pass
 through the 8th-order prefilter (``filter_bandwidth``, rad/s) before the controller sees them.
+
+The dataclasses take any values; ``to_spec`` (so ``quadarc.simulate``) checks every field and
+raises a TypeError (a wrong type) or a ValueError (a wrong value: quadarc.ParameterError for
+numbers out of range, quadarc.ShapeError for sequences of the wrong length) whose message names
+the field, e.g. ``events[0].action.mass``. Ranges the core knows (gains, sensing, wind, ...) are
+checked there, with the same kind of message.
 """
 
 from __future__ import annotations
 
 import dataclasses
+import math
+import numbers
 from dataclasses import dataclass, field
 from typing import Any, Mapping, Sequence, Union
 
-from quadarc._core import Vehicle
+import numpy as np
+
+from quadarc._core import ParameterError, ShapeError, Vehicle
 
 __all__ = [
     "AltitudeAbove",
@@ -39,8 +49,8 @@ class Step:
     at: float
     to: float
 
-    def _spec(self) -> tuple[str, float, float, float]:
-        return ("step", float(self.at), float(self.to), 0.0)
+    def _spec(self, where: str = "step") -> tuple[str, float, float, float]:
+        return ("step", _real(self.at, f"{where}.at"), _real(self.to, f"{where}.to"), 0.0)
 
 
 @dataclass(frozen=True)
@@ -51,8 +61,8 @@ class Ramp:
     to: float
     rate: float
 
-    def _spec(self) -> tuple[str, float, float, float]:
-        return ("ramp", float(self.at), float(self.to), float(self.rate))
+    def _spec(self, where: str = "ramp") -> tuple[str, float, float, float]:
+        return ("ramp", _real(self.at, f"{where}.at"), _real(self.to, f"{where}.to"), _real(self.rate, f"{where}.rate"))
 
 
 @dataclass(frozen=True)
@@ -62,8 +72,12 @@ class Channel:
     initial: float = 0.0
     changes: tuple[Union[Step, Ramp], ...] = ()
 
-    def _spec(self) -> tuple[float, list[tuple[str, float, float, float]]]:
-        return (float(self.initial), [c._spec() for c in self.changes])
+    def _spec(self, where: str = "channel") -> tuple[float, list[tuple[str, float, float, float]]]:
+        changes = _items(self.changes, f"{where}.changes")
+        for i, c in enumerate(changes):
+            if not isinstance(c, (Step, Ramp)):
+                raise TypeError(f"{where}.changes[{i}] must be a Step or a Ramp, got {type(c).__name__}")
+        return (_real(self.initial, f"{where}.initial"), [c._spec(f"{where}.changes[{i}]") for i, c in enumerate(changes)])
 
 
 # Triggers -------------------------------------------------------------------------------------
@@ -75,8 +89,8 @@ class At:
 
     t: float
 
-    def _spec(self) -> tuple[Any, ...]:
-        return ("time", float(self.t))
+    def _spec(self, where: str = "trigger") -> tuple[Any, ...]:
+        return ("time", _real(self.t, f"{where}.t"))
 
 
 @dataclass(frozen=True)
@@ -85,8 +99,8 @@ class AltitudeAbove:
 
     z: float
 
-    def _spec(self) -> tuple[Any, ...]:
-        return ("altitude_above", float(self.z))
+    def _spec(self, where: str = "trigger") -> tuple[Any, ...]:
+        return ("altitude_above", _real(self.z, f"{where}.z"))
 
 
 @dataclass(frozen=True)
@@ -95,8 +109,8 @@ class AltitudeBelow:
 
     z: float
 
-    def _spec(self) -> tuple[Any, ...]:
-        return ("altitude_below", float(self.z))
+    def _spec(self, where: str = "trigger") -> tuple[Any, ...]:
+        return ("altitude_below", _real(self.z, f"{where}.z"))
 
 
 @dataclass(frozen=True)
@@ -105,8 +119,8 @@ class XAbove:
 
     x: float
 
-    def _spec(self) -> tuple[Any, ...]:
-        return ("x_above", float(self.x))
+    def _spec(self, where: str = "trigger") -> tuple[Any, ...]:
+        return ("x_above", _real(self.x, f"{where}.x"))
 
 
 @dataclass(frozen=True)
@@ -115,8 +129,8 @@ class XBelow:
 
     x: float
 
-    def _spec(self) -> tuple[Any, ...]:
-        return ("x_below", float(self.x))
+    def _spec(self, where: str = "trigger") -> tuple[Any, ...]:
+        return ("x_below", _real(self.x, f"{where}.x"))
 
 
 @dataclass(frozen=True)
@@ -127,8 +141,9 @@ class Taut:
     anchor: tuple[float, float, float]
     length: float
 
-    def _spec(self) -> tuple[Any, ...]:
-        return ("taut", tuple(self.offset), tuple(self.anchor), float(self.length))
+    def _spec(self, where: str = "trigger") -> tuple[Any, ...]:
+        return ("taut", _vec(self.offset, 3, f"{where}.offset"), _vec(self.anchor, 3, f"{where}.anchor"),
+                _real(self.length, f"{where}.length"))
 
 
 # Actions --------------------------------------------------------------------------------------
@@ -141,15 +156,15 @@ class AttachPayload:
     mass: float
     offset: tuple[float, float, float] = (0.0, 0.0, 0.0)
 
-    def _spec(self) -> tuple[Any, ...]:
-        return ("attach", float(self.mass), tuple(self.offset))
+    def _spec(self, where: str = "action") -> tuple[Any, ...]:
+        return ("attach", _real(self.mass, f"{where}.mass"), _vec(self.offset, 3, f"{where}.offset"))
 
 
 @dataclass(frozen=True)
 class ReleasePayload:
     """Release the payload."""
 
-    def _spec(self) -> tuple[Any, ...]:
+    def _spec(self, where: str = "action") -> tuple[Any, ...]:
         return ("release",)
 
 
@@ -160,8 +175,8 @@ class Disturb:
     force: tuple[float, float, float] = (0.0, 0.0, 0.0)
     torque: tuple[float, float, float] = (0.0, 0.0, 0.0)
 
-    def _spec(self) -> tuple[Any, ...]:
-        return ("disturb", tuple(self.force), tuple(self.torque))
+    def _spec(self, where: str = "action") -> tuple[Any, ...]:
+        return ("disturb", _vec(self.force, 3, f"{where}.force"), _vec(self.torque, 3, f"{where}.torque"))
 
 
 @dataclass(frozen=True)
@@ -170,12 +185,14 @@ class RotorEfficiency:
 
     efficiency: tuple[float, float, float, float]
 
-    def _spec(self) -> tuple[Any, ...]:
-        return ("rotor_efficiency", tuple(self.efficiency))
+    def _spec(self, where: str = "action") -> tuple[Any, ...]:
+        return ("rotor_efficiency", _vec(self.efficiency, 4, f"{where}.efficiency"))
 
 
 Trigger = Union[At, AltitudeAbove, AltitudeBelow, XAbove, XBelow, Taut]
 Action = Union[AttachPayload, ReleasePayload, Disturb, RotorEfficiency]
+_TRIGGERS = (At, AltitudeAbove, AltitudeBelow, XAbove, XBelow, Taut)
+_ACTIONS = (AttachPayload, ReleasePayload, Disturb, RotorEfficiency)
 
 
 @dataclass(frozen=True)
@@ -186,8 +203,15 @@ class Event:
     action: Action
     not_before: float = 0.0
 
-    def _spec(self) -> dict[str, Any]:
-        return {"trigger": self.trigger._spec(), "action": self.action._spec(), "not_before": float(self.not_before)}
+    def _spec(self, where: str = "event") -> dict[str, Any]:
+        if not isinstance(self.trigger, _TRIGGERS):
+            raise TypeError(f"{where}.trigger must be one of {', '.join(t.__name__ for t in _TRIGGERS)}, "
+                            f"got {type(self.trigger).__name__}")
+        if not isinstance(self.action, _ACTIONS):
+            raise TypeError(f"{where}.action must be one of {', '.join(a.__name__ for a in _ACTIONS)}, "
+                            f"got {type(self.action).__name__}")
+        return {"trigger": self.trigger._spec(f"{where}.trigger"), "action": self.action._spec(f"{where}.action"),
+                "not_before": _real(self.not_before, f"{where}.not_before")}
 
 
 CONTROLLERS = ("arc", "pid")
@@ -241,43 +265,125 @@ class Scenario:
         return dataclasses.replace(self, controller_params=merged)
 
     def to_spec(self, record_every: int = 1) -> dict[str, Any]:
-        """The plain dict the Rust core flies."""
-        if self.controller not in CONTROLLERS:
+        """The plain dict the Rust core flies; every field checked (see the module's doc)."""
+        if not isinstance(self.name, str):
+            raise TypeError(f"name must be a str, got {type(self.name).__name__}")
+        if not isinstance(self.description, str):
+            raise TypeError(f"description must be a str, got {type(self.description).__name__}")
+        if not isinstance(self.vehicle, Vehicle):
+            raise TypeError(f"vehicle must be a quadarc.Vehicle, got {type(self.vehicle).__name__}")
+        if not isinstance(self.controller, str) or self.controller not in CONTROLLERS:
             raise ValueError(f"controller must be one of {CONTROLLERS}, got {self.controller!r}")
-        if not isinstance(record_every, int) or isinstance(record_every, bool) or record_every < 1:
-            raise ValueError(f"record_every must be an integer >= 1, got {record_every!r}")
-        for ev in self.events:
-            if isinstance(ev.trigger, At) and not (0.0 <= ev.trigger.t <= self.duration):
-                raise ValueError(
-                    f"event at t = {ev.trigger.t} s lies outside the flight [0, {self.duration}] s"
+        record_every = _int(record_every, "record_every", 1, 2**63 - 1)
+        duration = _positive(self.duration, "duration")
+        dt = _positive(self.dt, "dt")
+        if dt > duration:
+            raise ParameterError(f"dt must not exceed duration, got dt = {dt} s > duration = {duration} s")
+        events = _items(self.events, "events")
+        for i, ev in enumerate(events):
+            if not isinstance(ev, Event):
+                raise TypeError(f"events[{i}] must be a quadarc.Event, got {type(ev).__name__}")
+        event_specs = [ev._spec(f"events[{i}]") for i, ev in enumerate(events)]
+        for i, ev in enumerate(events):
+            if isinstance(ev.trigger, At) and not (0.0 <= ev.trigger.t <= duration):
+                raise ParameterError(
+                    f"events[{i}].trigger.t: event at t = {ev.trigger.t} s lies outside the flight [0, {duration}] s"
                 )
+        channels = {}
+        for ch in ("x", "y", "z", "psi"):
+            c = getattr(self, ch)
+            if not isinstance(c, Channel):
+                raise TypeError(f"{ch} must be a quadarc.Channel, got {type(c).__name__}")
+            channels[ch] = c._spec(ch)
         return {
             "vehicle": self.vehicle,
-            "dt": float(self.dt),
-            "duration": float(self.duration),
-            "substeps": int(self.substeps),
-            "ground": bool(self.ground),
-            "initial_state": [float(v) for v in _seq(self.initial_state, 12, "initial_state")],
-            "filter_bandwidth": float(self.filter_bandwidth),
-            "setpoints": {"x": self.x._spec(), "y": self.y._spec(), "z": self.z._spec(), "psi": self.psi._spec()},
-            "events": [e._spec() for e in self.events],
-            "controller": {"kind": self.controller, "params": dict(self.controller_params)},
-            "metrics": {"z_band": float(self.z_band), "theta_band": float(self.theta_band)},
+            "dt": dt,
+            "duration": duration,
+            "substeps": _int(self.substeps, "substeps", 1, 2**32 - 1),
+            "ground": _flag(self.ground, "ground"),
+            "initial_state": _vec(self.initial_state, 12, "initial_state"),
+            "filter_bandwidth": _real(self.filter_bandwidth, "filter_bandwidth"),
+            "setpoints": channels,
+            "events": event_specs,
+            "controller": {"kind": self.controller, "params": _table(self.controller_params, "controller_params")},
+            "metrics": {"z_band": _real(self.z_band, "z_band"), "theta_band": _real(self.theta_band, "theta_band")},
             "record_every": record_every,
-            "sensing": None if self.sensing is None else dict(self.sensing),
-            "rotor_lag": None if self.rotor_lag is None else dict(self.rotor_lag),
-            "wind": None if self.wind is None else dict(self.wind),
+            "sensing": None if self.sensing is None else _table(self.sensing, "sensing"),
+            "rotor_lag": None if self.rotor_lag is None else _table(self.rotor_lag, "rotor_lag"),
+            "wind": None if self.wind is None else _table(self.wind, "wind"),
             "seed": _seed(self.seed),
         }
 
 
-def _seed(seed: Any) -> int:
-    if isinstance(seed, bool) or not isinstance(seed, int) or not (0 <= seed < 2**64):
-        raise ValueError(f"seed must be an integer in [0, 2**64), got {seed!r}")
-    return seed
+# Checks of the fields, each naming the field ------------------------------------------------
 
 
-def _seq(v: Sequence[float], n: int, name: str) -> Sequence[float]:
-    if len(v) != n:
-        raise ValueError(f"{name} must have {n} elements, got {len(v)}")
+def _is_bool(v: Any) -> bool:
+    return isinstance(v, (bool, np.bool_))
+
+
+def _real(v: Any, name: str) -> float:
+    """A real number (int or float, numpy's included; not bool) as a float."""
+    if _is_bool(v) or not isinstance(v, numbers.Real):
+        raise TypeError(f"{name} must be a number, got {type(v).__name__}")
+    try:
+        return float(v)
+    except OverflowError:
+        raise ParameterError(f"{name} must be a finite number, got an integer too large for a float") from None
+
+
+def _positive(v: Any, name: str) -> float:
+    x = _real(v, name)
+    if not (math.isfinite(x) and x > 0):
+        raise ParameterError(f"{name} must be finite and > 0, got {x}")
+    return x
+
+
+def _int(v: Any, name: str, lo: int, hi: int) -> int:
+    if _is_bool(v) or not isinstance(v, numbers.Integral):
+        raise TypeError(f"{name} must be an integer, got {type(v).__name__}")
+    if not lo <= int(v) <= hi:
+        raise ParameterError(f"{name} must be an integer in [{lo}, {hi}], got {v!r}")
+    return int(v)
+
+
+def _flag(v: Any, name: str) -> bool:
+    if not _is_bool(v):
+        raise TypeError(f"{name} must be a bool, got {type(v).__name__}")
+    return bool(v)
+
+
+def _items(v: Any, name: str) -> Sequence[Any]:
+    """A tuple or list (not a str, a dict or a lone object)."""
+    if not isinstance(v, (tuple, list)):
+        raise TypeError(f"{name} must be a tuple or a list, got {type(v).__name__}")
     return v
+
+
+def _vec(v: Any, n: int, name: str) -> list[float]:
+    """n real numbers from a sequence or a 1-d array."""
+    if isinstance(v, np.ndarray):
+        if v.ndim != 1:
+            raise ShapeError(f"{name} must have {n} elements, got an array of shape {v.shape}")
+        v = list(v)
+    if isinstance(v, (str, bytes, Mapping)) or not isinstance(v, Sequence):
+        raise TypeError(f"{name} must be a sequence of {n} numbers, got {type(v).__name__}")
+    if len(v) != n:
+        raise ShapeError(f"{name} must have {n} elements, got {len(v)}")
+    return [_real(x, f"{name}[{i}]") for i, x in enumerate(v)]
+
+
+def _table(v: Any, name: str) -> dict[str, Any]:
+    """A mapping with str keys, as a dict (its values are checked by the core, by name)."""
+    if not isinstance(v, Mapping):
+        raise TypeError(f"{name} must be a dict, got {type(v).__name__}")
+    for k in v:
+        if not isinstance(k, str):
+            raise TypeError(f"{name} keys must be strings, got {k!r}")
+    return dict(v)
+
+
+def _seed(seed: Any) -> int:
+    if _is_bool(seed) or not isinstance(seed, numbers.Integral) or not (0 <= int(seed) < 2**64):
+        raise ValueError(f"seed must be an integer in [0, 2**64), got {seed!r}")
+    return int(seed)

@@ -42,6 +42,7 @@ built-in scenario's fields.
 
 from __future__ import annotations
 
+import os
 import tomllib
 from pathlib import Path
 from typing import Any, Mapping
@@ -79,12 +80,27 @@ _SCALARS = {"name", "description", "duration", "dt", "substeps", "ground", "cont
             "z_band", "theta_band"}
 
 
-def _check(d: Mapping[str, Any], allowed: set[str], where: str) -> None:
+def _check(d: Any, allowed: set[str], where: str) -> None:
     if not isinstance(d, Mapping):
-        raise ScenarioFileError(f"{where} must be a table")
+        raise ScenarioFileError(f"{where} must be a table, got {_kind(d)}")
     for k in d:
         if k not in allowed:
             raise ScenarioFileError(f"unknown key {k!r} in {where}; expected one of: {', '.join(sorted(allowed))}")
+
+
+def _kind(v: Any) -> str:
+    """What a TOML value is, for messages."""
+    if isinstance(v, bool):
+        return "a boolean"
+    if isinstance(v, (int, float)):
+        return f"the number {v!r}"
+    if isinstance(v, str):
+        return f"the string {v!r}"
+    if isinstance(v, list):
+        return "an array"
+    if isinstance(v, Mapping):
+        return "a table"
+    return f"a {type(v).__name__}"
 
 
 def _need(d: Mapping[str, Any], key: str, where: str) -> Any:
@@ -93,97 +109,152 @@ def _need(d: Mapping[str, Any], key: str, where: str) -> Any:
     return d[key]
 
 
-def _channel(d: Mapping[str, Any], where: str) -> Channel:
+def _num(v: Any, where: str) -> float:
+    if isinstance(v, bool) or not isinstance(v, (int, float)):
+        raise ScenarioFileError(f"{where} must be a number, got {_kind(v)}")
+    try:
+        return float(v)
+    except OverflowError:
+        raise ScenarioFileError(f"{where} must be a finite number, got an integer too large for a float") from None
+
+
+def _array(v: Any, where: str) -> list[Any]:
+    if not isinstance(v, list):
+        raise ScenarioFileError(f"{where} must be an array, got {_kind(v)}")
+    return v
+
+
+def _nums(v: Any, n: int, where: str) -> tuple[float, ...]:
+    v = _array(v, where)
+    if len(v) != n:
+        raise ScenarioFileError(f"{where} must have {n} numbers, got {len(v)}")
+    return tuple(_num(x, f"{where}[{i}]") for i, x in enumerate(v))
+
+
+def _table(v: Any, where: str) -> dict[str, Any]:
+    if not isinstance(v, Mapping):
+        raise ScenarioFileError(f"{where} must be a table, got {_kind(v)}")
+    return dict(v)
+
+
+def _channel(d: Any, where: str) -> Channel:
     _check(d, {"initial", "changes"}, where)
     changes = []
-    for i, c in enumerate(d.get("changes", [])):
+    for i, c in enumerate(_array(d.get("changes", []), f"{where}.changes")):
         w = f"{where}.changes[{i}]"
+        if not isinstance(c, Mapping):
+            raise ScenarioFileError(f"{w} must be a table, got {_kind(c)}")
         kind = _need(c, "kind", w)
         if kind == "step":
             _check(c, {"kind", "at", "to"}, w)
-            changes.append(Step(float(_need(c, "at", w)), float(_need(c, "to", w))))
+            changes.append(Step(_num(_need(c, "at", w), f"{w}.at"), _num(_need(c, "to", w), f"{w}.to")))
         elif kind == "ramp":
             _check(c, {"kind", "at", "to", "rate"}, w)
-            changes.append(Ramp(float(_need(c, "at", w)), float(_need(c, "to", w)), float(_need(c, "rate", w))))
+            changes.append(Ramp(_num(_need(c, "at", w), f"{w}.at"), _num(_need(c, "to", w), f"{w}.to"),
+                                _num(_need(c, "rate", w), f"{w}.rate")))
         else:
             raise ScenarioFileError(f"{w}.kind must be 'step' or 'ramp', got {kind!r}")
-    return Channel(float(d.get("initial", 0.0)), tuple(changes))
+    return Channel(_num(d.get("initial", 0.0), f"{where}.initial"), tuple(changes))
 
 
-def _trigger(d: Mapping[str, Any], where: str) -> Any:
+def _trigger(d: Any, where: str) -> Any:
+    if not isinstance(d, Mapping):
+        raise ScenarioFileError(f"{where} must be a table, got {_kind(d)}")
     kind = _need(d, "kind", where)
     forms = {"time": ("t", At), "altitude_above": ("z", AltitudeAbove), "altitude_below": ("z", AltitudeBelow),
              "x_above": ("x", XAbove), "x_below": ("x", XBelow)}
-    if kind not in forms:
+    if not isinstance(kind, str) or kind not in forms:
         raise ScenarioFileError(f"{where}.kind must be one of {', '.join(forms)}, got {kind!r}")
     key, cls = forms[kind]
     _check(d, {"kind", key}, where)
-    return cls(float(_need(d, key, where)))
+    return cls(_num(_need(d, key, where), f"{where}.{key}"))
 
 
-def _action(d: Mapping[str, Any], where: str) -> Any:
+def _action(d: Any, where: str) -> Any:
+    if not isinstance(d, Mapping):
+        raise ScenarioFileError(f"{where} must be a table, got {_kind(d)}")
     kind = _need(d, "kind", where)
     if kind == "attach":
         _check(d, {"kind", "mass", "offset"}, where)
-        return AttachPayload(float(_need(d, "mass", where)), tuple(float(v) for v in d.get("offset", (0.0, 0.0, 0.0))))
+        return AttachPayload(_num(_need(d, "mass", where), f"{where}.mass"),
+                             _nums(d.get("offset", [0.0, 0.0, 0.0]), 3, f"{where}.offset"))
     if kind == "release":
         _check(d, {"kind"}, where)
         return ReleasePayload()
     if kind == "disturb":
         _check(d, {"kind", "force", "torque"}, where)
-        return Disturb(tuple(d.get("force", (0.0, 0.0, 0.0))), tuple(d.get("torque", (0.0, 0.0, 0.0))))
+        return Disturb(_nums(d.get("force", [0.0, 0.0, 0.0]), 3, f"{where}.force"),
+                       _nums(d.get("torque", [0.0, 0.0, 0.0]), 3, f"{where}.torque"))
     if kind == "rotor_efficiency":
         _check(d, {"kind", "efficiency"}, where)
-        return RotorEfficiency(tuple(float(v) for v in _need(d, "efficiency", where)))
+        return RotorEfficiency(_nums(_need(d, "efficiency", where), 4, f"{where}.efficiency"))
     raise ScenarioFileError(f"{where}.kind must be attach, release, disturb or rotor_efficiency, got {kind!r}")
 
 
 def scenario_from_dict(d: Mapping[str, Any]) -> Scenario:
-    """A Scenario from the parsed TOML (see the module docstring for the schema)."""
+    """A Scenario from the parsed TOML (see the module docstring for the schema). A malformed
+    table is a ScenarioFileError naming the key; the values of the scalar fields are checked
+    when the scenario is flown (quadarc.Scenario.to_spec), with the same names."""
     _check(d, _TOP, "the scenario file")
     if "base" in d:
-        base_args = d.get("base_args", {})
-        _check(base_args, set(base_args), "base_args")
-        sc = scenarios.get(d["base"], **base_args)
+        base = d["base"]
+        if not isinstance(base, str):
+            raise ScenarioFileError(f"base must be the name of a built-in scenario, got {_kind(base)}")
+        base_args = _table(d.get("base_args", {}), "base_args")
+        try:
+            scenarios.builder(base)
+        except ValueError as e:
+            raise ScenarioFileError(f"base: {e}") from None
+        try:
+            sc = scenarios.get(base, **base_args)
+        except (TypeError, ValueError, KeyError) as e:
+            raise ScenarioFileError(f"base_args do not fit the scenario {base!r}: {type(e).__name__}: {e}") from None
     else:
         if "base_args" in d:
             raise ScenarioFileError("base_args needs base")
         sc = Scenario()
     changes: dict[str, Any] = {k: d[k] for k in _SCALARS if k in d}
     if "initial_state" in d:
-        changes["initial_state"] = tuple(float(v) for v in d["initial_state"])
+        changes["initial_state"] = _nums(d["initial_state"], 12, "initial_state")
     if "vehicle" in d:
         v = d["vehicle"]
         _check(v, {"mass", "inertia", "ct", "cq", "arm", "g"}, "vehicle")
-        q = Vehicle.qball2()
-        changes["vehicle"] = q.replace(**{k: v[k] for k in v})
+        try:
+            changes["vehicle"] = Vehicle.qball2().replace(**{k: v[k] for k in v})
+        except (TypeError, ValueError) as e:
+            raise ScenarioFileError(f"vehicle: {e}") from None
     if "setpoints" in d:
         _check(d["setpoints"], {"x", "y", "z", "psi"}, "setpoints")
         for ch, spec in d["setpoints"].items():
             changes[ch] = _channel(spec, f"setpoints.{ch}")
     if "events" in d:
         evs = []
-        for i, e in enumerate(d["events"]):
+        for i, e in enumerate(_array(d["events"], "events")):
             w = f"events[{i}]"
             _check(e, {"trigger", "action", "not_before"}, w)
             evs.append(Event(_trigger(_need(e, "trigger", w), f"{w}.trigger"), _action(_need(e, "action", w), f"{w}.action"),
-                             float(e.get("not_before", 0.0))))
+                             _num(e.get("not_before", 0.0), f"{w}.not_before")))
         changes["events"] = tuple(evs)
     if "controller_params" in d:
-        changes["controller_params"] = {**sc.controller_params, **d["controller_params"]}
+        changes["controller_params"] = {**sc.controller_params, **_table(d["controller_params"], "controller_params")}
     for k in ("sensing", "rotor_lag", "wind"):
         if k in d:
-            changes[k] = dict(d[k])
+            changes[k] = _table(d[k], k)
     return sc.replace(**changes)
 
 
 def load_scenario(path: str | Path) -> Scenario:
-    """Read a scenario TOML file."""
+    """Read a scenario TOML file (UTF-8). A malformed file is a ScenarioFileError naming the
+    file and the key; a file that cannot be read is the OSError of the system."""
+    if not isinstance(path, (str, os.PathLike)):
+        raise TypeError(f"path must be a str or a path, got {type(path).__name__}")
     p = Path(path)
     try:
-        data = tomllib.loads(p.read_text())
+        data = tomllib.loads(p.read_text(encoding="utf-8"))
     except tomllib.TOMLDecodeError as e:
         raise ScenarioFileError(f"{p}: not valid TOML: {e}") from None
+    except UnicodeDecodeError as e:
+        raise ScenarioFileError(f"{p}: not UTF-8 text: {e}") from None
     try:
         return scenario_from_dict(data)
     except ScenarioFileError as e:

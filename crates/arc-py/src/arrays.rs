@@ -1,34 +1,225 @@
-//! numpy in, numpy out: shape- and dtype-checked conversion of Python inputs.
+//! numpy in, numpy out: shape- and dtype-checked conversion of Python inputs, and the scalar
+//! arguments (numbers, integers, flags) with errors that name the argument.
 //!
 //! float64 arrays take the fast path; other real numeric arrays and nested lists are converted
-//! with numpy.asarray; anything else (str, object, complex, bool) is a TypeError.
+//! with numpy.asarray; anything else (str, object, complex, bool) is a TypeError. An array too
+//! large to copy or to answer (e.g. a broadcast view of 10¹² rows) is a ShapeError, never an
+//! abort on a failed allocation.
+//!
+//! Scalars: a real number is an int or a float (numpy scalars and 0-d arrays included, and
+//! anything with `__float__` such as Fraction or Decimal); bool, str, bytes, complex, None,
+//! arrays of one or more dimensions and other objects are TypeErrors naming the argument; an int
+//! too large for a float is a ParameterError. pyo3's own conversion errors name the argument only
+//! in a note ("while processing 'mass'"), hence these converters, used with
+//! `#[pyo3(from_py_with = ...)]` through the `arg_*` functions below.
 
-use numpy::{PyArrayDyn, PyArrayMethods, PyUntypedArrayMethods};
-use pyo3::exceptions::PyTypeError;
+use numpy::{PyArrayDyn, PyArrayMethods, PyUntypedArray, PyUntypedArrayMethods};
+use pyo3::exceptions::{PyMemoryError, PyTypeError};
 use pyo3::prelude::*;
-use pyo3::types::PyAnyMethods;
+use pyo3::types::{PyAnyMethods, PyBytes, PyComplex, PyInt, PyString};
 
-use crate::errors::ShapeError;
+use crate::errors::{ParameterError, ShapeError};
+
+/// The Python type name of `obj`, for messages.
+pub fn type_name(obj: &Bound<'_, PyAny>) -> String {
+    obj.get_type()
+        .name()
+        .map(|n| n.to_string())
+        .unwrap_or_else(|_| "?".to_string())
+}
+
+/// Python's bool or numpy's bool_ (which is not a subclass of bool).
+fn is_bool(obj: &Bound<'_, PyAny>) -> bool {
+    matches!(type_name(obj).as_str(), "bool" | "bool_")
+}
+
+/// Python's complex or any numpy complex scalar.
+fn is_complex(obj: &Bound<'_, PyAny>) -> bool {
+    obj.is_instance_of::<PyComplex>()
+        || obj
+            .py()
+            .import("numpy")
+            .and_then(|np| np.getattr("complexfloating"))
+            .and_then(|t| obj.is_instance(&t))
+            .unwrap_or(false)
+}
+
+/// A real number from `obj` (see the module's doc); errors name `name`.
+pub fn real(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<f64> {
+    let not_real = || {
+        PyTypeError::new_err(format!(
+            "{name} must be a real number, got {}",
+            type_name(obj)
+        ))
+    };
+    if is_bool(obj)
+        || is_complex(obj)
+        || obj.is_instance_of::<PyString>()
+        || obj.is_instance_of::<PyBytes>()
+    {
+        return Err(not_real());
+    }
+    if let Ok(a) = obj.cast::<PyUntypedArray>() {
+        if a.ndim() != 0 {
+            return Err(PyTypeError::new_err(format!(
+                "{name} must be a real number, got an array of shape {}",
+                shape_str(a.shape())
+            )));
+        }
+        let kind: String = a.dtype().getattr("kind")?.extract()?;
+        if !matches!(kind.as_str(), "f" | "i" | "u") {
+            return Err(PyTypeError::new_err(format!(
+                "{name} must be a real number, got a 0-d array of dtype {}",
+                a.dtype().str()?
+            )));
+        }
+    }
+    match obj.extract::<f64>() {
+        Ok(v) => Ok(v),
+        Err(_) if obj.is_instance_of::<PyInt>() => Err(ParameterError::new_err(format!(
+            "{name} must be a finite number, got an integer too large for a float"
+        ))),
+        Err(_) => Err(not_real()),
+    }
+}
+
+/// An integer in [lo, hi] from `obj` (int or numpy integer; not bool, not float); a TypeError
+/// or ParameterError naming `name`.
+pub fn integer(obj: &Bound<'_, PyAny>, name: &str, lo: i64, hi: i64) -> PyResult<i64> {
+    let range = || {
+        ParameterError::new_err(format!(
+            "{name} must be an integer in [{lo}, {hi}], got {}",
+            obj.repr().map(|r| r.to_string()).unwrap_or_default()
+        ))
+    };
+    if is_bool(obj) || obj.cast::<PyUntypedArray>().is_ok_and(|a| a.ndim() != 0) {
+        return Err(PyTypeError::new_err(format!(
+            "{name} must be an integer, got {}",
+            type_name(obj)
+        )));
+    }
+    // __index__: Python ints and numpy integers, not floats.
+    let index = obj.call_method0("__index__").map_err(|_| {
+        PyTypeError::new_err(format!("{name} must be an integer, got {}", type_name(obj)))
+    })?;
+    let v: i64 = index.extract().map_err(|_| range())?;
+    if v < lo || v > hi {
+        return Err(range());
+    }
+    Ok(v)
+}
+
+/// A bool from `obj` (Python's bool or numpy's bool_ only); a TypeError naming `name`.
+pub fn boolean(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<bool> {
+    if !is_bool(obj) {
+        return Err(PyTypeError::new_err(format!(
+            "{name} must be a bool, got {}",
+            type_name(obj)
+        )));
+    }
+    obj.is_truthy()
+}
+
+/// Converters for `#[pyo3(from_py_with = ...)]`: one function per argument name, since a
+/// converter is a plain `fn(&Bound<PyAny>) -> PyResult<T>`.
+macro_rules! real_args {
+    ($($f:ident, $opt:ident => $name:literal;)*) => {$(
+        #[doc = concat!("The real number `", $name, "`.")]
+        pub fn $f(obj: &Bound<'_, PyAny>) -> PyResult<f64> {
+            real(obj, $name)
+        }
+        #[doc = concat!("The real number `", $name, "`, or None.")]
+        #[allow(dead_code)]
+        pub fn $opt(obj: &Bound<'_, PyAny>) -> PyResult<Option<f64>> {
+            if obj.is_none() {
+                Ok(None)
+            } else {
+                real(obj, $name).map(Some)
+            }
+        }
+    )*};
+}
+
+real_args! {
+    arg_mass, opt_mass => "mass";
+    arg_ct, opt_ct => "ct";
+    arg_cq, opt_cq => "cq";
+    arg_arm, opt_arm => "arm";
+    arg_g, opt_g => "g";
+    arg_dt, opt_dt => "dt";
+}
+
+/// `substeps`: an integer in [1, 2³² − 1].
+pub fn arg_substeps(obj: &Bound<'_, PyAny>) -> PyResult<u32> {
+    let n = integer(obj, "substeps", 1, i64::from(u32::MAX))?;
+    u32::try_from(n).map_err(|_| ParameterError::new_err("substeps out of range"))
+}
+
+/// `ground`: a bool.
+pub fn arg_ground(obj: &Bound<'_, PyAny>) -> PyResult<bool> {
+    boolean(obj, "ground")
+}
+
+fn too_large(name: &str, rows: usize, cols: usize) -> PyErr {
+    ShapeError::new_err(format!(
+        "{name} is too large: {rows} rows of {cols} would not fit in memory"
+    ))
+}
+
+/// An empty Vec with room for `n` items, or a ShapeError naming `name` (never an abort).
+pub fn room_for<T>(n: usize, name: &str, cols: usize) -> PyResult<Vec<T>> {
+    let mut v = Vec::new();
+    v.try_reserve_exact(n)
+        .map_err(|_| too_large(name, n, cols))?;
+    Ok(v)
+}
 
 /// A float64 array view of `obj`, converting real numeric input; `name` is the argument.
 fn as_f64_array<'py>(obj: &Bound<'py, PyAny>, name: &str) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
     if let Ok(a) = obj.cast::<PyArrayDyn<f64>>() {
         return Ok(a.clone());
     }
-    let np = obj.py().import("numpy")?;
-    let arr = np.call_method1("asarray", (obj,)).map_err(|_| {
-        PyTypeError::new_err(format!(
-            "{name} must be a float64 array (or a sequence of numbers)"
-        ))
-    })?;
-    let kind: String = arr.getattr("dtype")?.getattr("kind")?.extract()?;
-    if !matches!(kind.as_str(), "f" | "i" | "u") {
-        let dtype = arr.getattr("dtype")?.str()?.to_string();
+    if obj.is_instance_of::<PyString>() || obj.is_instance_of::<PyBytes>() {
         return Err(PyTypeError::new_err(format!(
-            "{name} must be a float64 array of real numbers, got dtype {dtype}"
+            "{name} must be a float64 array (or a sequence of numbers), got {}",
+            type_name(obj)
         )));
     }
-    let arr = arr.call_method1("astype", (np.getattr("float64")?,))?;
+    let py = obj.py();
+    let np = py.import("numpy")?;
+    let arr = np.call_method1("asarray", (obj,)).map_err(|e| {
+        if e.is_instance_of::<PyMemoryError>(py) {
+            ShapeError::new_err(format!("{name} is too large to convert to an array"))
+        } else {
+            PyTypeError::new_err(format!(
+                "{name} must be a float64 array (or a sequence of numbers), got {}",
+                type_name(obj)
+            ))
+        }
+    })?;
+    let dtype = arr.getattr("dtype")?;
+    let kind: String = dtype.getattr("kind")?.extract()?;
+    if !matches!(kind.as_str(), "f" | "i" | "u") {
+        let got = if obj.cast::<PyUntypedArray>().is_ok() || kind != "O" {
+            format!("dtype {}", dtype.str()?)
+        } else {
+            type_name(obj)
+        };
+        return Err(PyTypeError::new_err(format!(
+            "{name} must be a float64 array of real numbers, got {got}"
+        )));
+    }
+    let arr = arr
+        .call_method1("astype", (np.getattr("float64")?,))
+        .map_err(|e| {
+            if e.is_instance_of::<PyMemoryError>(py) {
+                ShapeError::new_err(format!(
+                    "{name} is too large: its float64 copy would not fit in memory"
+                ))
+            } else {
+                e
+            }
+        })?;
     Ok(arr.cast_into::<PyArrayDyn<f64>>()?)
 }
 
@@ -74,17 +265,43 @@ pub fn rows<const C: usize>(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<Vec<
             shape_str(shape)
         )));
     }
+    let n = shape.first().copied().unwrap_or(0);
     let ro = a.readonly();
     let v = ro.as_array();
-    Ok(v.outer_iter()
-        .map(|row| {
-            let mut r = [0.0; C];
-            for (o, x) in r.iter_mut().zip(row.iter()) {
-                *o = *x;
-            }
-            r
-        })
-        .collect())
+    let mut out = room_for(n, name, C)?;
+    out.extend(v.outer_iter().map(|row| {
+        let mut r = [0.0; C];
+        for (o, x) in r.iter_mut().zip(row.iter()) {
+            *o = *x;
+        }
+        r
+    }));
+    Ok(out)
+}
+
+/// An (R, C) matrix from `obj` as R rows, or ShapeError naming `name` and "(R, C)" followed by
+/// `hint` (what the rows and columns mean).
+pub fn fixed_rows<const R: usize, const C: usize>(
+    obj: &Bound<'_, PyAny>,
+    name: &str,
+    hint: &str,
+) -> PyResult<[[f64; C]; R]> {
+    let a = as_f64_array(obj, name)?;
+    if a.shape() != [R, C] {
+        return Err(ShapeError::new_err(format!(
+            "{name} must have shape ({R}, {C}){hint}, got {}",
+            shape_str(a.shape())
+        )));
+    }
+    let ro = a.readonly();
+    let v = ro.as_array();
+    let mut out = [[0.0; C]; R];
+    for (o, row) in out.iter_mut().zip(v.outer_iter()) {
+        for (x, y) in o.iter_mut().zip(row.iter()) {
+            *x = *y;
+        }
+    }
+    Ok(out)
 }
 
 /// Either one length-C vector or an (n, C) matrix; returns the rows and whether it was 2-D.
@@ -135,7 +352,10 @@ pub fn to_numpy_rows<'py, const C: usize>(
     rows: Vec<[f64; C]>,
 ) -> PyResult<Bound<'py, numpy::PyArray2<f64>>> {
     let n = rows.len();
-    let flat: Vec<f64> = rows.into_iter().flatten().collect();
+    let mut flat: Vec<f64> = Vec::new();
+    flat.try_reserve_exact(n.saturating_mul(C))
+        .map_err(|_| too_large("the result", n, C))?;
+    flat.extend(rows.into_iter().flatten());
     let arr = numpy::ndarray::Array2::from_shape_vec((n, C), flat)
         .map_err(|e| pyo3::exceptions::PyRuntimeError::new_err(e.to_string()))?;
     Ok(numpy::IntoPyArray::into_pyarray(arr, py))

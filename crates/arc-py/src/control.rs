@@ -9,9 +9,19 @@ use pyo3::types::{PyDict, PyDictMethods};
 use arc_core::control::supervisor::SafetyConfig;
 use arc_core::control::{flags, ArcConfig, ArcController, Measurement, PidConfig, ReferenceSample};
 
-use crate::arrays::{rows, vector};
-use crate::errors::param;
-use crate::vehicle::PyVehicle;
+use crate::arrays::{arg_dt, boolean, fixed_rows, real, vector};
+use crate::errors::{param, param_at};
+use crate::vehicle::opt_vehicle;
+
+/// A configuration error; a disordered parameter box also names the two arguments that set it.
+fn config_err(e: arc_core::Error) -> PyErr {
+    match e {
+        arc_core::Error::BoundsOrder { field, .. } if field.starts_with("theta_bounds") => {
+            param_at("theta_min, theta_max", e)
+        }
+        _ => param(e),
+    }
+}
 
 /// The names `ArcController` and scenario files accept, and what they set.
 pub const ARC_PARAMS: [&str; 31] = [
@@ -119,30 +129,25 @@ pub fn arc_config(
             let key: String = k
                 .extract()
                 .map_err(|_| PyTypeError::new_err("controller parameter names must be strings"))?;
+            if !ARC_PARAMS.contains(&key.as_str()) {
+                return Err(PyTypeError::new_err(format!(
+                    "unknown ARC parameter '{key}'; expected one of: {}",
+                    ARC_PARAMS.join(", ")
+                )));
+            }
             match key.as_str() {
                 "theta_min" => cfg.theta_min = vector::<4>(&v, "theta_min")?,
                 "theta_max" => cfg.theta_max = vector::<4>(&v, "theta_max")?,
                 "theta0" => cfg.theta0 = vector::<4>(&v, "theta0")?,
-                "land_detector" => {
-                    cfg.safety.land_detector = v
-                        .extract()
-                        .map_err(|_| PyTypeError::new_err("land_detector must be a bool"))?
-                }
+                "land_detector" => cfg.safety.land_detector = boolean(&v, "land_detector")?,
                 _ => {
-                    let x: f64 = v
-                        .extract()
-                        .map_err(|_| PyTypeError::new_err(format!("{key} must be a number")))?;
-                    if !set_scalar(&mut cfg, &key, x) {
-                        return Err(PyTypeError::new_err(format!(
-                            "unknown ARC parameter '{key}'; expected one of: {}",
-                            ARC_PARAMS.join(", ")
-                        )));
-                    }
+                    let x = real(&v, &key)?;
+                    set_scalar(&mut cfg, &key, x);
                 }
             }
         }
     }
-    cfg.validate().map_err(param)?;
+    cfg.validate().map_err(config_err)?;
     Ok(cfg)
 }
 
@@ -206,15 +211,17 @@ pub fn pid_config(
             let key: String = k
                 .extract()
                 .map_err(|_| PyTypeError::new_err("controller parameter names must be strings"))?;
+            if !PID_PARAMS.contains(&key.as_str()) {
+                return Err(PyTypeError::new_err(format!(
+                    "unknown PID parameter '{key}'; expected one of: {}",
+                    PID_PARAMS.join(", ")
+                )));
+            }
             if key == "land_detector" {
-                cfg.safety.land_detector = v
-                    .extract()
-                    .map_err(|_| PyTypeError::new_err("land_detector must be a bool"))?;
+                cfg.safety.land_detector = boolean(&v, "land_detector")?;
                 continue;
             }
-            let x: f64 = v
-                .extract()
-                .map_err(|_| PyTypeError::new_err(format!("{key} must be a number")))?;
+            let x = real(&v, &key)?;
             if let Some(slot) = safety_slot(&mut cfg.safety, &key) {
                 *slot = x;
                 continue;
@@ -255,11 +262,9 @@ pub fn pid_config_dict<'py>(py: Python<'py>, cfg: &PidConfig) -> PyResult<Bound<
 #[pyo3(signature = (vehicle = None))]
 pub fn pid_defaults<'py>(
     py: Python<'py>,
-    vehicle: Option<&PyVehicle>,
+    #[pyo3(from_py_with = opt_vehicle)] vehicle: Option<arc_core::Vehicle>,
 ) -> PyResult<Bound<'py, PyDict>> {
-    let v = vehicle
-        .map(|v| v.inner)
-        .unwrap_or_else(arc_core::Vehicle::qball2);
+    let v = vehicle.unwrap_or_else(arc_core::Vehicle::qball2);
     pid_config_dict(py, &PidConfig::for_vehicle(&v))
 }
 
@@ -305,14 +310,12 @@ pub fn config_dict<'py>(py: Python<'py>, cfg: &ArcConfig) -> PyResult<Bound<'py,
 
 /// A reference sample from a (4, 4) array: rows x, y, z, ψ; columns value and three derivatives.
 pub fn reference_sample(obj: &Bound<'_, PyAny>) -> PyResult<ReferenceSample> {
-    let r = rows::<4>(obj, "reference")?;
-    match r.as_slice() {
-        [x, y, z, psi] => Ok(ReferenceSample { x: *x, y: *y, z: *z, psi: *psi }),
-        _ => Err(crate::errors::ShapeError::new_err(format!(
-            "reference must have shape (4, 4) (rows x, y, z, psi; columns value and 3 derivatives), got ({}, 4)",
-            r.len()
-        ))),
-    }
+    let [x, y, z, psi] = fixed_rows::<4, 4>(
+        obj,
+        "reference",
+        " (rows x, y, z, psi; columns value and 3 derivatives)",
+    )?;
+    Ok(ReferenceSample { x, y, z, psi })
 }
 
 /// Names of the status flag bits, in bit order.
@@ -340,10 +343,11 @@ pub struct PyArcController {
 impl PyArcController {
     #[new]
     #[pyo3(signature = (vehicle = None, **params))]
-    fn new(vehicle: Option<&PyVehicle>, params: Option<&Bound<'_, PyDict>>) -> PyResult<Self> {
-        let v = vehicle
-            .map(|v| v.inner)
-            .unwrap_or_else(arc_core::Vehicle::qball2);
+    fn new(
+        #[pyo3(from_py_with = opt_vehicle)] vehicle: Option<arc_core::Vehicle>,
+        params: Option<&Bound<'_, PyDict>>,
+    ) -> PyResult<Self> {
+        let v = vehicle.unwrap_or_else(arc_core::Vehicle::qball2);
         let cfg = arc_config(&v, params)?;
         Ok(Self {
             inner: ArcController::new(cfg).map_err(param)?,
@@ -351,12 +355,17 @@ impl PyArcController {
     }
 
     /// One control period: state (12,) in the plant layout, reference (4, 4), dt (s) → w (4,).
+    ///
+    /// Wrong types and shapes are errors. Bad values (a non-finite state or reference, dt not
+    /// finite and > 0, a roll at the Euler singularity) are what a flight controller meets at
+    /// run time: they get the controller's documented safe behaviour instead, and the status's
+    /// flags say what it did.
     fn step<'py>(
         &mut self,
         py: Python<'py>,
         state: &Bound<'py, PyAny>,
         reference: &Bound<'py, PyAny>,
-        dt: f64,
+        #[pyo3(from_py_with = arg_dt)] dt: f64,
     ) -> PyResult<Bound<'py, PyArray1<f64>>> {
         let s = vector::<12>(state, "state")?;
         let r = reference_sample(reference)?;
@@ -436,10 +445,8 @@ impl PyArcController {
 #[pyo3(signature = (vehicle = None))]
 pub fn arc_defaults<'py>(
     py: Python<'py>,
-    vehicle: Option<&PyVehicle>,
+    #[pyo3(from_py_with = opt_vehicle)] vehicle: Option<arc_core::Vehicle>,
 ) -> PyResult<Bound<'py, PyDict>> {
-    let v = vehicle
-        .map(|v| v.inner)
-        .unwrap_or_else(arc_core::Vehicle::qball2);
+    let v = vehicle.unwrap_or_else(arc_core::Vehicle::qball2);
     config_dict(py, &ArcConfig::for_vehicle(&v))
 }

@@ -4,9 +4,19 @@
 use numpy::{PyArray1, PyArray2};
 use pyo3::prelude::*;
 
-use crate::arrays::{rows, to_numpy_rows, vector, vector_or_rows};
-use crate::errors::{param, param_at};
-use crate::vehicle::{PyPayload, PyVehicle};
+use crate::arrays::{
+    arg_dt, arg_ground, arg_substeps, room_for, rows, to_numpy_rows, vector, vector_or_rows,
+};
+use crate::errors::{param, param_at, ParameterError};
+use crate::vehicle::{arg_payload, arg_vehicle, PyPayload, PyVehicle};
+
+/// Every element of `s` finite, or a ParameterError naming `name`.
+fn finite_all(s: &[f64], name: &'static str) -> PyResult<()> {
+    for v in s {
+        arc_core::error::finite(name, *v).map_err(param)?;
+    }
+    Ok(())
+}
 
 /// The quadrotor plant: rigid body, rotors, payload, floor, fixed-step RK4.
 #[pyclass(module = "quadarc", name = "Plant")]
@@ -18,13 +28,12 @@ pub struct PyPlant {
 impl PyPlant {
     #[new]
     #[pyo3(signature = (vehicle, substeps = 1, ground = true))]
-    fn new(vehicle: &PyVehicle, substeps: i64, ground: bool) -> PyResult<Self> {
-        let n = u32::try_from(substeps).map_err(|_| {
-            crate::errors::ParameterError::new_err(format!(
-                "substeps must be an integer >= 1, got {substeps}"
-            ))
-        })?;
-        let mut p = arc_core::Plant::new(vehicle.inner, n).map_err(param)?;
+    fn new(
+        #[pyo3(from_py_with = arg_vehicle)] vehicle: arc_core::Vehicle,
+        #[pyo3(from_py_with = arg_substeps)] substeps: u32,
+        #[pyo3(from_py_with = arg_ground)] ground: bool,
+    ) -> PyResult<Self> {
+        let mut p = arc_core::Plant::new(vehicle, substeps).map_err(param)?;
         p.set_ground(ground);
         Ok(Self { inner: p })
     }
@@ -56,8 +65,31 @@ impl PyPlant {
         self.inner.theta_true()
     }
 
-    fn attach(&mut self, payload: &PyPayload) {
-        self.inner.attach(payload.inner);
+    /// Attach (or replace) the payload; refused (the plant unchanged) if the vehicle with it
+    /// would have a non-finite mass, inertia or payload weight.
+    fn attach(
+        &mut self,
+        #[pyo3(from_py_with = arg_payload)] payload: arc_core::Payload,
+    ) -> PyResult<()> {
+        let before = self.inner;
+        self.inner.attach(payload);
+        let g = self.inner.vehicle().g();
+        let weight_moment =
+            payload.offset().iter().map(|r| r.abs()).sum::<f64>() * payload.mass() * g;
+        let ok = self.inner.payload() == Some(payload)
+            && self.inner.total_mass().is_finite()
+            && self.inner.total_inertia().iter().all(|v| v.is_finite())
+            && self.inner.theta_true().iter().all(|v| v.is_finite())
+            && weight_moment.is_finite();
+        if !ok {
+            self.inner = before;
+            return Err(ParameterError::new_err(format!(
+                "payload: a payload of mass {:?} kg at offset {:?} m gives this vehicle a non-finite mass, inertia or weight moment",
+                payload.mass(),
+                payload.offset()
+            )));
+        }
+        Ok(())
     }
     fn release(&mut self) {
         self.inner.release();
@@ -71,13 +103,17 @@ impl PyPlant {
         torque: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<()> {
         let f = force
+            .filter(|f| !f.is_none())
             .map(|f| vector::<3>(f, "force"))
             .transpose()?
             .unwrap_or([0.0; 3]);
         let t = torque
+            .filter(|t| !t.is_none())
             .map(|t| vector::<3>(t, "torque"))
             .transpose()?
             .unwrap_or([0.0; 3]);
+        finite_all(&f, "force")?;
+        finite_all(&t, "torque")?;
         self.inner
             .set_disturbance(arc_core::Disturbance {
                 force: f.into(),
@@ -103,7 +139,7 @@ impl PyPlant {
         py: Python<'py>,
         state: &Bound<'py, PyAny>,
         w: &Bound<'py, PyAny>,
-        dt: f64,
+        #[pyo3(from_py_with = arg_dt)] dt: f64,
     ) -> PyResult<Bound<'py, PyArray1<f64>>> {
         let s = vector::<12>(state, "state")?;
         let w = vector::<4>(w, "w")?;
@@ -116,19 +152,20 @@ impl PyPlant {
         py: Python<'py>,
         state0: &Bound<'py, PyAny>,
         w_sequence: &Bound<'py, PyAny>,
-        dt: f64,
+        #[pyo3(from_py_with = arg_dt)] dt: f64,
     ) -> PyResult<Bound<'py, PyArray2<f64>>> {
         let s0 = vector::<12>(state0, "state0")?;
         let ws = rows::<4>(w_sequence, "w_sequence")?;
         // Validate everything before the loop so that it cannot fail half-way.
-        self.inner.step(&s0, &[0.0; 4], dt).map_err(param)?;
+        finite_all(&s0, "state0")?;
+        arc_core::error::positive("dt", dt).map_err(param)?;
         for (k, w) in ws.iter().enumerate() {
             arc_core::plant::rotors::clip_commands(w)
                 .map_err(|e| param_at(&format!("w_sequence[{k}]"), e))?;
         }
+        let mut out: Vec<[f64; 12]> = room_for(ws.len().saturating_add(1), "w_sequence", 12)?;
         let plant = self.inner;
         let out = py.detach(move || {
-            let mut out = Vec::with_capacity(ws.len() + 1);
             let mut s = s0;
             out.push(s);
             for w in &ws {
@@ -178,6 +215,6 @@ pub fn to_paper_state<'py>(
 
 /// Rotor command w_i = sqrt(m g / (4 cT)) at which `vehicle` hovers.
 #[pyfunction]
-pub fn hover_command(vehicle: &PyVehicle) -> f64 {
-    vehicle.inner.hover_w2().sqrt()
+pub fn hover_command(#[pyo3(from_py_with = arg_vehicle)] vehicle: arc_core::Vehicle) -> f64 {
+    vehicle.hover_w2().sqrt()
 }

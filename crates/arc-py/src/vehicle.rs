@@ -1,10 +1,66 @@
 //! Vehicle and Payload as frozen Python classes.
 
 use numpy::PyArray2;
+use pyo3::exceptions::PyTypeError;
 use pyo3::prelude::*;
 
-use crate::arrays::{matrix3, vector};
-use crate::errors::param;
+use crate::arrays::{
+    arg_arm, arg_cq, arg_ct, arg_g, arg_mass, matrix3, opt_arm, opt_cq, opt_ct, opt_g, opt_mass,
+    real, type_name, vector,
+};
+use crate::errors::{param, ParameterError};
+
+/// A `quadarc.Vehicle` argument called `name`, copied out; a TypeError naming it otherwise.
+pub fn vehicle_named(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<arc_core::Vehicle> {
+    match obj.cast::<PyVehicle>() {
+        Ok(v) => Ok(v.get().inner),
+        Err(_) => Err(PyTypeError::new_err(format!(
+            "{name} must be a quadarc.Vehicle, got {}",
+            type_name(obj)
+        ))),
+    }
+}
+
+/// The `vehicle` argument (for `#[pyo3(from_py_with = ...)]`).
+pub fn arg_vehicle(obj: &Bound<'_, PyAny>) -> PyResult<arc_core::Vehicle> {
+    vehicle_named(obj, "vehicle")
+}
+
+/// The optional `vehicle` argument: None or a Vehicle.
+pub fn opt_vehicle(obj: &Bound<'_, PyAny>) -> PyResult<Option<arc_core::Vehicle>> {
+    if obj.is_none() {
+        Ok(None)
+    } else {
+        vehicle_named(obj, "vehicle").map(Some)
+    }
+}
+
+/// The `payload` argument.
+pub fn arg_payload(obj: &Bound<'_, PyAny>) -> PyResult<arc_core::Payload> {
+    match obj.cast::<PyPayload>() {
+        Ok(p) => Ok(p.get().inner),
+        Err(_) => Err(PyTypeError::new_err(format!(
+            "payload must be a quadarc.Payload, got {}",
+            type_name(obj)
+        ))),
+    }
+}
+
+/// arc-core checks each parameter alone; their ratios must be usable too: Θ of the design
+/// model (cT/m, cT d/Ixx, cT d/Iyy, cQ/Izz) finite and > 0, and the hover command finite, or
+/// every controller and plant built from the vehicle computes with infinities or zeros.
+fn checked(v: arc_core::Vehicle) -> PyResult<PyVehicle> {
+    let theta = v.theta();
+    if !theta.iter().all(|t| t.is_finite() && *t > 0.0) || !v.hover_w2().is_finite() {
+        return Err(ParameterError::new_err(format!(
+            "mass, inertia, ct, cq, arm, g: the design model's Θ = [cT/m, cT d/Ixx, cT d/Iyy, cQ/Izz] \
+             must be finite and > 0 and the hover command m g / (4 cT) finite, got Θ = {theta:?}, \
+             m g / (4 cT) = {:?}",
+            v.hover_w2()
+        )));
+    }
+    Ok(PyVehicle { inner: v })
+}
 
 /// Physical parameters of a plus-configuration quadrotor (validated on construction).
 #[pyclass(module = "quadarc", name = "Vehicle", frozen, eq)]
@@ -18,17 +74,15 @@ impl PyVehicle {
     #[new]
     #[pyo3(signature = (*, mass, inertia, ct, cq, arm, g = 9.81))]
     fn new(
-        mass: f64,
+        #[pyo3(from_py_with = arg_mass)] mass: f64,
         inertia: &Bound<'_, PyAny>,
-        ct: f64,
-        cq: f64,
-        arm: f64,
-        g: f64,
+        #[pyo3(from_py_with = arg_ct)] ct: f64,
+        #[pyo3(from_py_with = arg_cq)] cq: f64,
+        #[pyo3(from_py_with = arg_arm)] arm: f64,
+        #[pyo3(from_py_with = arg_g)] g: f64,
     ) -> PyResult<Self> {
         let i = matrix3(inertia, "inertia")?;
-        Ok(Self {
-            inner: arc_core::Vehicle::new(mass, i, ct, cq, arm, g).map_err(param)?,
-        })
+        checked(arc_core::Vehicle::new(mass, i, ct, cq, arm, g).map_err(param)?)
     }
 
     /// The QBall2 of the paper's Section IV.
@@ -43,20 +97,20 @@ impl PyVehicle {
     #[pyo3(signature = (*, mass = None, inertia = None, ct = None, cq = None, arm = None, g = None))]
     fn replace(
         &self,
-        mass: Option<f64>,
+        #[pyo3(from_py_with = opt_mass)] mass: Option<f64>,
         inertia: Option<&Bound<'_, PyAny>>,
-        ct: Option<f64>,
-        cq: Option<f64>,
-        arm: Option<f64>,
-        g: Option<f64>,
+        #[pyo3(from_py_with = opt_ct)] ct: Option<f64>,
+        #[pyo3(from_py_with = opt_cq)] cq: Option<f64>,
+        #[pyo3(from_py_with = opt_arm)] arm: Option<f64>,
+        #[pyo3(from_py_with = opt_g)] g: Option<f64>,
     ) -> PyResult<Self> {
         let v = &self.inner;
         let i = match inertia {
-            Some(obj) => matrix3(obj, "inertia")?,
-            None => v.inertia(),
+            Some(obj) if !obj.is_none() => matrix3(obj, "inertia")?,
+            _ => v.inertia(),
         };
-        Ok(Self {
-            inner: arc_core::Vehicle::new(
+        checked(
+            arc_core::Vehicle::new(
                 mass.unwrap_or(v.mass()),
                 i,
                 ct.unwrap_or(v.ct()),
@@ -65,7 +119,7 @@ impl PyVehicle {
                 g.unwrap_or(v.g()),
             )
             .map_err(param)?,
-        })
+        )
     }
 
     #[getter]
@@ -134,14 +188,22 @@ pub struct PyPayload {
 impl PyPayload {
     #[new]
     #[pyo3(signature = (mass, offset = None))]
-    fn new(mass: f64, offset: Option<&Bound<'_, PyAny>>) -> PyResult<Self> {
+    fn new(mass: &Bound<'_, PyAny>, offset: Option<&Bound<'_, PyAny>>) -> PyResult<Self> {
+        let mass = real(mass, "mass")?;
         let off = match offset {
-            Some(o) => vector::<3>(o, "offset")?,
-            None => [0.0; 3],
+            Some(o) if !o.is_none() => vector::<3>(o, "offset")?,
+            _ => [0.0; 3],
         };
-        Ok(Self {
-            inner: arc_core::Payload::new(mass, off).map_err(param)?,
-        })
+        let inner = arc_core::Payload::new(mass, off).map_err(param)?;
+        // arc-core checks mass and offset one by one; the point mass's inertia m (|r|² I − r rᵀ)
+        // must be finite too, or a plant carrying it has a NaN inertia (Plant.attach checks the
+        // rest against its vehicle).
+        if !inner.inertia().iter().all(|v| v.is_finite()) {
+            return Err(ParameterError::new_err(format!(
+                "offset: a payload of mass {mass:?} kg at offset {off:?} m has a non-finite inertia m |offset|²"
+            )));
+        }
+        Ok(Self { inner })
     }
     #[getter]
     fn mass(&self) -> f64 {
