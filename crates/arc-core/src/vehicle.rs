@@ -43,14 +43,21 @@ impl Vehicle {
         arm: f64,
         g: f64,
     ) -> Result<Self, Error> {
-        Ok(Self {
+        let v = Self {
             mass: positive("mass", mass)?,
             inertia: spd("inertia", inertia)?,
             ct: positive("ct", ct)?,
             cq: positive("cq", cq)?,
             arm: positive("arm", arm)?,
             g: positive("g", g)?,
-        })
+        };
+        // Finite parameters can still give an overflowing Θ (e.g. cT·d near f64::MAX) or a hover
+        // thrust that does not exist: the laws divide by both.
+        for t in v.theta() {
+            positive("theta", t)?;
+        }
+        positive("hover_w2", v.hover_w2())?;
+        Ok(v)
     }
 
     /// Mass (kg).
@@ -184,6 +191,15 @@ mod tests {
                 field: "inertia",
                 ..
             })
+        ));
+    }
+
+    #[test]
+    fn finite_parameters_with_an_overflowing_theta_are_refused() {
+        let i = Vehicle::qball2().inertia();
+        assert!(matches!(
+            Vehicle::new(1.73, i, 12.0, 0.4, 1.7e308, 9.81),
+            Err(Error::NotFinite { field: "theta", .. })
         ));
     }
 

@@ -396,6 +396,7 @@ impl ArcController {
         cfg.validate()?;
         self.config = cfg;
         self.theta_hat = theta0;
+        self.status.theta_hat = theta0;
         Ok(())
     }
 

@@ -241,14 +241,17 @@ impl Plant {
     /// Advance the state by dt (s) with the commands held: `substeps` RK4 steps of dt/substeps.
     ///
     /// Commands outside [0, 1] are clipped; a non-finite command or state, or dt ≤ 0, is an
-    /// error. With the floor on: a vehicle resting on it (z ≤ 0, vz ≤ 0) whose vertical force
+    /// error, and so is a state that overflows in the step. With the floor on: a vehicle resting on it (z ≤ 0, vz ≤ 0) whose vertical force
     /// does not exceed its weight stays level at rest (ψ and x, y kept); a step that ends below
     /// the floor ends in an inelastic touchdown at z = 0 with velocity, roll, pitch and rates zeroed.
     pub fn step(&self, s: &State, w: &Commands, dt: f64) -> Result<State, Error> {
         check_state(s)?;
         let dt = positive("dt", dt)?;
         let wr = self.rotor_wrench(w)?;
-        Ok(self.step_with(s, &wr, dt))
+        let next = self.step_with(s, &wr, dt);
+        // Finite but absurd states (|x| ~ 1e308) can overflow within the step.
+        check_state(&next)?;
+        Ok(next)
     }
 
     /// [`Plant::step`] for an already computed rotor wrench and a validated dt.

@@ -22,10 +22,15 @@ impl Payload {
         for v in offset {
             finite("payload.offset", v)?;
         }
-        Ok(Self {
+        let p = Self {
             mass,
             offset: Vector3::from(offset),
-        })
+        };
+        // Finite mass and offset can still overflow m|r|²: refuse what the plant cannot hold.
+        for v in p.inertia().iter() {
+            finite("payload.mass*|payload.offset|^2", *v)?;
+        }
+        Ok(p)
     }
 
     /// Mass (kg).

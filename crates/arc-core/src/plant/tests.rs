@@ -273,3 +273,24 @@ fn substeps_split_the_step() {
     let b = fly(&p1, s, w, 1e-3, 4);
     assert_eq!(a, b);
 }
+
+#[test]
+fn overflowing_payloads_and_states_are_errors() {
+    // Found by fuzzing: finite mass and offset whose inertia overflows, and a finite state that
+    // overflows within one step.
+    assert!(matches!(
+        Payload::new(1e300, [1e300, 0.0, 0.0]),
+        Err(Error::NotFinite {
+            field: "payload.mass*|payload.offset|^2",
+            ..
+        })
+    ));
+    let p = Plant::new(QB(), 1).unwrap();
+    let mut s = airborne();
+    s[VX] = 1.7e308;
+    s[P] = 1e308;
+    assert!(matches!(
+        p.step(&s, &[0.5; 4], 1e-3),
+        Err(Error::NotFinite { field: "state", .. })
+    ));
+}

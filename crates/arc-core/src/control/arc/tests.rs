@@ -339,3 +339,28 @@ fn analytic_alpha_dot_is_exact_through_the_tilt_saturation() {
         o,
     );
 }
+
+#[test]
+fn set_bounds_shows_the_new_estimates_in_the_status() {
+    // Found by fuzzing: the status kept the old θ̂ after set_bounds until an accepted step.
+    let mut c = ctrl();
+    c.step(
+        &hover_meas(1.0),
+        &ReferenceSample::hold(0.0, 0.0, 1.0, 0.0),
+        1e-3,
+    );
+    let th = Vehicle::qball2().theta();
+    c.set_bounds(
+        th.map(|t| 2.0 * t),
+        th.map(|t| 3.0 * t),
+        th.map(|t| 2.0 * t),
+    )
+    .unwrap();
+    c.step(
+        &hover_meas(1.0),
+        &ReferenceSample::hold(0.0, 0.0, 1.0, 0.0),
+        f64::NAN,
+    );
+    assert_eq!(c.status().theta_hat, c.theta_hat());
+    assert_eq!(c.theta_hat(), th.map(|t| 2.0 * t));
+}
