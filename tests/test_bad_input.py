@@ -916,7 +916,7 @@ def test_simulate_arguments_and_huge_logs():
 
 def test_scenario_names_and_keys():
     raises_naming(ValueError, scenarios.get, "no-such-scenario", names="no-such-scenario")
-    raises_naming(ValueError, scenarios.get, None, names="None")
+    raises_naming(TypeError, scenarios.get, None, names="name")
     raises_naming(TypeError, short().replace, bogus=1, names="bogus")
     raises_naming(TypeError, quadarc.simulate, short().with_params(k3=1.0), names="k3")
     raises_naming(ScenarioFileError, scenario_from_dict, {"wibble": 1}, names="wibble")
@@ -965,25 +965,23 @@ def test_scenario_files_name_the_file_and_the_key(tmp_path):
 # Known bugs outside the Python layer and the binding (reported; strict: they fail loudly once
 # fixed, so that the xfail is removed and the generated inputs above widened) ----------------
 
-@pytest.mark.xfail(strict=True, raises=KeyError, reason="scenarios.paper_experiment looks up tuned gains of an unknown controller")
 @pytest.mark.parametrize("controller", ["lqr", 5])
-def test_known_bug_experiment_with_an_unknown_controller(controller):
+def test_experiment_with_an_unknown_controller(controller):
     with pytest.raises(ValueError, match="controller"):
         scenarios.get("paper-experiment", controller=controller)
 
 
-@pytest.mark.xfail(strict=True, raises=AssertionError, reason="scenarios.paper_experiment converts overrides without naming them")
 @pytest.mark.parametrize("override, name", [({"attach_offset": (0.1, 0.0)}, "attach_offset"),
                                             ({"x_move": "1"}, "x_move"),
-                                            ({"sensing": 5}, "sensing")])
-def test_known_bug_experiment_overrides_not_named(override, name):
-    with pytest.raises(ValueError) as info:
+                                            ({"sensing": 5}, "sensing"),
+                                            ({"wire_length": "0.6"}, "wire_length")])
+def test_experiment_overrides_are_named(override, name):
+    with pytest.raises((ValueError, TypeError)) as info:
         scenarios.get("paper-experiment", **override)
     assert name in str(info.value)
 
 
-@pytest.mark.xfail(strict=True, raises=AssertionError, reason="scenarios.builder looks an unhashable name up in a dict")
-def test_known_bug_scenario_name_of_a_wrong_type():
+def test_scenario_name_of_a_wrong_type():
     with pytest.raises(TypeError) as info:
         scenarios.get(["paper-simulation"])
     assert "name" in str(info.value)

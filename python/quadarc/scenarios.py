@@ -91,7 +91,19 @@ def paper_experiment(
     tuning procedure (``quadarc.tuning``; committed in data/tuned_gains.json); ``params``
     override controller parameters on top.
     """
-    ax, ay, az = (float(v) for v in attach_offset)
+    if controller not in ("arc", "pid"):
+        raise ValueError(f"controller must be 'arc' or 'pid', got {controller!r}")
+    numbers = {"payload": payload, "wire_length": wire_length, "floor_depth": floor_depth, "climb": climb,
+               "x_move": x_move, "ramp_rate": ramp_rate, "t_climb": t_climb, "t_out": t_out, "t_back": t_back,
+               "t_land": t_land, "duration": duration}
+    for name, val in numbers.items():
+        _real(name, val)
+    if not isinstance(attach_offset, (tuple, list)) or len(attach_offset) != 3:
+        raise ValueError(f"attach_offset must be 3 numbers (m, body frame), got {attach_offset!r}")
+    for name, val in (("sensing", sensing), ("rotor_lag", rotor_lag)):
+        if val is not None and not isinstance(val, dict):
+            raise TypeError(f"{name} must be a dict of overrides or None, got {type(val).__name__}")
+    ax, ay, az = (_real("attach_offset", v) for v in attach_offset)
     anchor = (ax, ay, -float(floor_depth))
     carried_at = (ax, ay, az - float(wire_length))
     release_x = x_move / 2.0
@@ -146,8 +158,16 @@ def names() -> list[str]:
     return sorted(_BUILDERS)
 
 
+def _real(name: str, v: Any) -> float:
+    if isinstance(v, bool) or not isinstance(v, (int, float)):
+        raise TypeError(f"{name} must be a number, got {type(v).__name__}")
+    return float(v)
+
+
 def builder(name: str) -> Callable[..., Scenario]:
     """The function that builds the built-in scenario ``name``."""
+    if not isinstance(name, str):
+        raise TypeError(f"scenario name must be a string, got {type(name).__name__}")
     try:
         return _BUILDERS[name]
     except KeyError:

@@ -6,7 +6,7 @@ use numpy::ndarray::{Array1, Array2, Array3};
 use numpy::IntoPyArray;
 use pyo3::exceptions::PyTypeError;
 use pyo3::prelude::*;
-use pyo3::types::{PyDict, PyDictMethods, PyList};
+use pyo3::types::{PyBool, PyDict, PyDictMethods, PyList};
 
 use arc_core::control::{ArcController, PidController};
 use arc_core::plant::actuator::{RotorLag, DEFAULT_IDLE, DEFAULT_TIME_CONSTANT};
@@ -63,8 +63,43 @@ fn req<'py>(d: &Bound<'py, PyDict>, key: &str, what: &str) -> PyResult<Bound<'py
 }
 
 fn f64_of(v: &Bound<'_, PyAny>, name: &str) -> PyResult<f64> {
+    if v.is_instance_of::<PyBool>() {
+        return Err(PyTypeError::new_err(format!(
+            "{name} must be a number, got a bool"
+        )));
+    }
     v.extract::<f64>()
         .map_err(|_| PyTypeError::new_err(format!("{name} must be a number")))
+}
+
+fn int_of(v: &Bound<'_, PyAny>, name: &str) -> PyResult<i64> {
+    if v.is_instance_of::<PyBool>() {
+        return Err(PyTypeError::new_err(format!(
+            "{name} must be an integer, got a bool"
+        )));
+    }
+    v.extract::<i64>().map_err(|_| {
+        ParameterError::new_err(format!("{name} must be an integer in [-2**63, 2**63)"))
+    })
+}
+
+fn str_of(v: &Bound<'_, PyAny>, name: &str) -> PyResult<String> {
+    v.extract::<String>()
+        .map_err(|_| PyTypeError::new_err(format!("{name} must be a string")))
+}
+
+/// Item `i` of an event's tuple, or an error naming the tuple and saying how long it must be.
+fn item<'py>(
+    obj: &Bound<'py, PyAny>,
+    i: usize,
+    what: &str,
+    need: usize,
+) -> PyResult<Bound<'py, PyAny>> {
+    obj.get_item(i).map_err(|_| {
+        ParameterError::new_err(format!(
+            "{what} must be a tuple of {need} items (kind first)"
+        ))
+    })
 }
 
 fn profile(obj: &Bound<'_, PyAny>, channel: &str) -> PyResult<Profile> {
@@ -91,8 +126,9 @@ fn profile(obj: &Bound<'_, PyAny>, channel: &str) -> PyResult<Profile> {
 }
 
 fn trigger(obj: &Bound<'_, PyAny>) -> PyResult<Trigger> {
-    let kind: String = obj.get_item(0)?.extract()?;
-    let arg = |i: usize| -> PyResult<Bound<'_, PyAny>> { obj.get_item(i) };
+    let kind = str_of(&item(obj, 0, "event trigger", 2)?, "event trigger kind")?;
+    let need = if kind == "taut" { 4 } else { 2 };
+    let arg = |i: usize| -> PyResult<Bound<'_, PyAny>> { item(obj, i, "event trigger", need) };
     Ok(match kind.as_str() {
         "time" => Trigger::At(f64_of(&arg(1)?, "trigger time")?),
         "altitude_above" => Trigger::AltitudeAbove(f64_of(&arg(1)?, "trigger threshold")?),
@@ -113,7 +149,14 @@ fn trigger(obj: &Bound<'_, PyAny>) -> PyResult<Trigger> {
 }
 
 fn action(obj: &Bound<'_, PyAny>) -> PyResult<Action> {
-    let kind: String = obj.get_item(0)?.extract()?;
+    let kind = str_of(&item(obj, 0, "event action", 1)?, "event action kind")?;
+    let need = match kind.as_str() {
+        "attach" | "disturb" => 3,
+        "rotor_efficiency" => 2,
+        _ => 1,
+    };
+    // Check the length once so that every get_item below is in range.
+    item(obj, need - 1, "event action", need)?;
     Ok(match kind.as_str() {
         "attach" => {
             let mass = f64_of(&obj.get_item(1)?, "payload mass")?;
@@ -150,11 +193,13 @@ pub fn parse_spec(spec: &Bound<'_, PyDict>) -> PyResult<FlightSpec> {
     let v = vehicle.inner;
     let dt = f64_of(&req(spec, "dt", "scenario")?, "dt")?;
     let duration = f64_of(&req(spec, "duration", "scenario")?, "duration")?;
-    let substeps: i64 = req(spec, "substeps", "scenario")?.extract()?;
+    let substeps = int_of(&req(spec, "substeps", "scenario")?, "substeps")?;
     let substeps = u32::try_from(substeps).map_err(|_| {
         ParameterError::new_err(format!("substeps must be an integer >= 1, got {substeps}"))
     })?;
-    let ground: bool = req(spec, "ground", "scenario")?.extract()?;
+    let ground: bool = req(spec, "ground", "scenario")?
+        .extract()
+        .map_err(|_| PyTypeError::new_err("ground must be a bool"))?;
     let state0 = vector::<12>(&req(spec, "initial_state", "scenario")?, "initial_state")?;
     let omega = f64_of(
         &req(spec, "filter_bandwidth", "scenario")?,
@@ -203,7 +248,7 @@ pub fn parse_spec(spec: &Bound<'_, PyDict>) -> PyResult<FlightSpec> {
         .cast::<PyDict>()
         .map_err(|_| PyTypeError::new_err("controller must be a dict"))?;
     unknown_keys(ctrl, &["kind", "params"], "controller")?;
-    let kind: String = req(ctrl, "kind", "controller")?.extract()?;
+    let kind = str_of(&req(ctrl, "kind", "controller")?, "controller kind")?;
     let params = match ctrl.get_item("params")? {
         Some(p) => Some(
             p.cast_into::<PyDict>()
@@ -239,8 +284,8 @@ pub fn parse_spec(spec: &Bound<'_, PyDict>) -> PyResult<FlightSpec> {
                 .map_err(param)?;
         }
     }
-    let record_every: i64 = match spec.get_item("record_every")? {
-        Some(v) => v.extract()?,
+    let record_every = match spec.get_item("record_every")? {
+        Some(v) => int_of(&v, "record_every")?,
         None => 1,
     };
     if record_every < 1 {
@@ -479,7 +524,35 @@ pub struct Log {
     w_applied: Vec<[f64; 4]>,
 }
 
+/// Total physical memory (bytes) from /proc/meminfo, where there is one.
+fn physical_memory() -> Option<usize> {
+    let text = std::fs::read_to_string("/proc/meminfo").ok()?;
+    let line = text.lines().find(|l| l.starts_with("MemTotal:"))?;
+    let kb: usize = line.split_whitespace().nth(1)?.parse().ok()?;
+    kb.checked_mul(1024)
+}
+
+/// Bytes one logged sample takes (every column of [`Log`]).
+pub const LOG_SAMPLE_BYTES: usize = 8 * (1 + 12 + 16 + 4 + 4 + 4 + 4 + 8 + 2 + 4 + 1 + 12 + 4) + 4;
+
 impl Log {
+    /// A log of every `every`-th of `capacity` samples, or a ParameterError if it cannot be
+    /// reserved (never an abort on a log larger than memory).
+    pub fn try_new(every: usize, capacity: usize) -> PyResult<Self> {
+        let n = capacity / every.max(1) + 1;
+        let refuse = || {
+            ParameterError::new_err(format!(
+                "a log of {n} samples ({} MB) does not fit in memory: fly with log=False or a larger record_every",
+                n.saturating_mul(LOG_SAMPLE_BYTES) / 1_000_000
+            ))
+        };
+        let bytes = n.checked_mul(LOG_SAMPLE_BYTES).ok_or_else(refuse)?;
+        if physical_memory().is_some_and(|total| bytes > total) {
+            return Err(refuse());
+        }
+        Ok(Self::new(every, capacity))
+    }
+
     pub fn new(every: usize, capacity: usize) -> Self {
         let n = capacity / every.max(1) + 1;
         Self {
@@ -639,9 +712,14 @@ pub fn fly<'py>(
         record_every,
     } = parse_spec(spec)?;
     let steps = flight.total_steps() as usize;
+    let log_reserved = if log {
+        Log::try_new(record_every, steps)?
+    } else {
+        Log::new(1, 0)
+    };
     let (metrics, logs) = py.detach(move || {
         if log {
-            let mut l = Log::new(record_every, steps);
+            let mut l = log_reserved;
             let m = flight.run(&mut l);
             (m, Some(l))
         } else {
