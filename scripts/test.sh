@@ -18,5 +18,6 @@ echo "== stubtest (the .pyi stub matches the extension)"
 .venv/bin/python -m mypy.stubtest quadarc._core
 bash scripts/test-arm.sh
 bash scripts/fuzz.sh
+bash scripts/bench-check.sh
 echo "== pytest"
 .venv/bin/python -m pytest -q

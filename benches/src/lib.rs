@@ -1,1 +1,137 @@
-//! Benchmarks live in benches/benches/; this library is empty on purpose.
+//! Shared fixtures of the benchmarks (benches/benches/*.rs) and of the instruction-count binary
+//! (src/bin/icount.rs): the paper's simulation built in Rust the way `quadarc.scenarios`
+//! builds it in Python, and inputs recorded along that flight, so that every benchmark measures
+//! the laws on the states they really meet.
+
+use arc_core::control::{ArcController, Measurement, ReferenceSample};
+use arc_core::reference::{Profile, ReferenceGenerator, Setpoint};
+use arc_core::sensing::{SensingConfig, SensorSuite};
+use arc_core::sim::events::{Action, Event, EventList};
+use arc_core::sim::metrics::MetricsConfig;
+use arc_core::sim::{AnyController, Flight, Observer, Sample};
+use arc_core::{Payload, Plant, Vehicle};
+
+/// Control period of the paper's simulation (s).
+pub const DT: f64 = 1e-3;
+
+/// The paper's simulation (Section III-C) as `quadarc.scenarios.get("paper-simulation")`
+/// builds it: QBall2, one RK4 substep, floor on, 1 m altitude step at 1 s through the
+/// 8th-order prefilter (ω = 4 rad/s), +0.4 kg at the centre of mass at `event_time`, ideal
+/// sensing, default ARC, `duration` s.
+pub fn paper_flight(duration: f64, event_time: f64) -> Flight<AnyController> {
+    flight_with_setpoints(duration, event_time, false)
+}
+
+/// The paper's flight with lateral and heading moves added: x steps to 1 m at 2 s, y ramps to
+/// −1 m from 2 s at 0.5 m/s, ψ steps to 0.5 rad at 2 s. Roll, pitch and yaw are then all away
+/// from zero, so that every sine and cosine takes libm's general path (in the paper's flight
+/// the attitude stays level and they are nearly free).
+pub fn maneuver_flight(duration: f64, event_time: f64) -> Flight<AnyController> {
+    flight_with_setpoints(duration, event_time, true)
+}
+
+fn flight_with_setpoints(duration: f64, event_time: f64, lateral: bool) -> Flight<AnyController> {
+    let v = Vehicle::qball2();
+    let plant = Plant::new(v, 1).expect("valid plant");
+    let mut z = Profile::constant(0.0).expect("valid profile");
+    z.push(Setpoint::Step { at: 1.0, to: 1.0 })
+        .expect("valid setpoint");
+    let c0 = Profile::constant(0.0).expect("valid profile");
+    let (mut x, mut y, mut psi) = (c0, c0, c0);
+    if lateral {
+        x.push(Setpoint::Step { at: 2.0, to: 1.0 })
+            .expect("valid setpoint");
+        y.push(Setpoint::Ramp {
+            at: 2.0,
+            to: -1.0,
+            rate: 0.5,
+        })
+        .expect("valid setpoint");
+        psi.push(Setpoint::Step { at: 2.0, to: 0.5 })
+            .expect("valid setpoint");
+    }
+    let reference = ReferenceGenerator::new([x, y, z, psi], 4.0, DT).expect("valid reference");
+    let mut events = EventList::new();
+    events
+        .push(Event::at(
+            event_time,
+            Action::Attach(Payload::new(0.4, [0.0; 3]).expect("valid payload")),
+        ))
+        .expect("room for one event");
+    let ctrl = AnyController::Arc(ArcController::for_vehicle(&v).expect("valid controller"));
+    Flight::new(
+        plant,
+        ctrl,
+        reference,
+        events,
+        [0.0; 12],
+        duration,
+        MetricsConfig::default(),
+    )
+    .expect("valid flight")
+}
+
+/// The paper's flight (30 s, payload at 15 s) flown to just before `t` s.
+pub fn paper_flight_at(t: f64) -> Flight<AnyController> {
+    fly_to(paper_flight(30.0, 15.0), t)
+}
+
+/// The paper's flight with the QBall2-like sensing chain (motion capture, gyro, accelerometer,
+/// attitude filter; default configuration, noise seed 1) between the plant and the controller,
+/// flown to just before `t` s.
+pub fn paper_flight_sensing_at(t: f64) -> Flight<AnyController> {
+    let sensors = SensorSuite::new(SensingConfig::default(), DT, Vehicle::qball2().g(), 1)
+        .expect("valid sensing chain");
+    fly_to(paper_flight(30.0, 15.0).with_sensing(sensors), t)
+}
+
+/// [`maneuver_flight`] (30 s, payload at 15 s) flown to just before `t` s.
+pub fn maneuver_flight_at(t: f64) -> Flight<AnyController> {
+    fly_to(maneuver_flight(30.0, 15.0), t)
+}
+
+fn fly_to(mut f: Flight<AnyController>, t: f64) -> Flight<AnyController> {
+    let n = libm::round(t / DT) as u64;
+    f.run_for(n, &mut ());
+    f
+}
+
+/// What the controller read at each control instant of a stretch of flight.
+#[derive(Default)]
+pub struct Inputs {
+    /// Measurements (ideal sensing: the plant state).
+    pub meas: Vec<Measurement>,
+    /// Filtered references.
+    pub refs: Vec<ReferenceSample>,
+}
+
+impl Observer for Inputs {
+    fn record(&mut self, s: &Sample) {
+        self.meas.push(Measurement::from_state(&s.state));
+        self.refs.push(s.reference);
+    }
+}
+
+/// The controller's inputs over `n` periods of the paper's flight from `t0` s: with t0 = 14.5
+/// and n = 1000 the stretch holds the hover before the payload, its attachment at 15 s and the
+/// recovery, airborne all along.
+pub fn recorded_inputs(t0: f64, n: u64) -> Inputs {
+    record(paper_flight_at(t0), n)
+}
+
+/// The controller's inputs over `n` periods of [`maneuver_flight`] from `t0` s (with t0 = 2
+/// the lateral and heading moves of its first second, tilted all along).
+pub fn recorded_maneuver_inputs(t0: f64, n: u64) -> Inputs {
+    record(maneuver_flight_at(t0), n)
+}
+
+fn record(mut f: Flight<AnyController>, n: u64) -> Inputs {
+    let mut inputs = Inputs::default();
+    f.run_for(n, &mut inputs);
+    inputs
+}
+
+/// A fresh default ARC controller for the QBall2.
+pub fn arc_controller() -> ArcController {
+    ArcController::for_vehicle(&Vehicle::qball2()).expect("valid controller")
+}

@@ -1,0 +1,133 @@
+//! The instruction-count target of scripts/bench-check.sh: each case runs its workload (N
+//! calls) inside one `#[no_mangle]`, never-inlined function, `icount_measured`, and callgrind
+//! collects only inside it (`--collect-atstart=no --toggle-collect=icount_measured`), so that
+//! the count excludes the set-up (flying the paper's simulation to the stretch measured) and
+//! the process start.
+//!
+//! Usage: `icount <case>` with case one of `arc_step`, `arc_step_maneuver`, `closed_loop_step`,
+//! `closed_loop_step_maneuver`, `closed_loop_step_sensing`, `prefilter_update`, `rk4_step`;
+//! prints the function to collect in and the number of calls it makes, so the script divides
+//! the collected count by it. Without valgrind it just runs (a smoke test).
+
+use std::hint::black_box;
+use std::process::ExitCode;
+
+use arc_benches::{
+    maneuver_flight_at, paper_flight_at, paper_flight_sensing_at, recorded_inputs,
+    recorded_maneuver_inputs, Inputs, DT,
+};
+use arc_core::control::ArcController;
+use arc_core::reference::Prefilter;
+use arc_core::sim::{AnyController, Flight};
+use arc_core::{Plant, Vehicle};
+
+/// Calls per case: the 1000 control periods of t ∈ [14.5, 15.5) s of the paper's flight (the
+/// hover, the payload attached at 15 s and the start of the recovery).
+const N: u64 = 1000;
+/// Where the measured stretch of the paper's flight starts (s).
+const T0: f64 = 14.5;
+/// Where the measured stretch of the manoeuvring flight starts (s).
+const T_MANEUVER: f64 = 2.0;
+
+/// The only function callgrind collects in: it runs the case's workload once.
+#[no_mangle]
+#[inline(never)]
+fn icount_measured(work: &mut dyn FnMut()) {
+    work();
+}
+
+fn controller_of(f: &Flight<AnyController>) -> Option<ArcController> {
+    match f.controller() {
+        AnyController::Arc(c) => Some(*c),
+        AnyController::Pid(_) => None,
+    }
+}
+
+/// `c.step` on each recorded input in turn.
+fn arc_steps(mut c: ArcController, inputs: &Inputs) -> bool {
+    let mut acc = 0.0;
+    icount_measured(&mut || {
+        for (m, r) in inputs.meas.iter().zip(&inputs.refs) {
+            let w = c.step(black_box(m), black_box(r), black_box(DT));
+            acc += w[0];
+        }
+    });
+    black_box(acc).is_finite()
+}
+
+/// N periods of the flight.
+fn periods(mut f: Flight<AnyController>) -> bool {
+    let mut flown = 0;
+    icount_measured(&mut || flown = f.run_for(black_box(N), &mut ()));
+    flown == N
+}
+
+fn run(case: &str) -> Option<bool> {
+    Some(match case {
+        "arc_step" => arc_steps(
+            controller_of(&paper_flight_at(T0))?,
+            &recorded_inputs(T0, N),
+        ),
+        "arc_step_maneuver" => arc_steps(
+            controller_of(&maneuver_flight_at(T_MANEUVER))?,
+            &recorded_maneuver_inputs(T_MANEUVER, N),
+        ),
+        "closed_loop_step" => periods(paper_flight_at(T0)),
+        "closed_loop_step_maneuver" => periods(maneuver_flight_at(T_MANEUVER)),
+        "closed_loop_step_sensing" => periods(paper_flight_sensing_at(T0)),
+        "prefilter_update" => {
+            let mut p = Prefilter::new(4.0, DT).ok()?;
+            p.reset(0.0);
+            icount_measured(&mut || {
+                for k in 0..N {
+                    // A square wave of period 2 s keeps the state away from subnormal numbers.
+                    let r = if (k / 1000) % 2 == 0 { 1.0 } else { 0.0 };
+                    p.update(black_box(r), black_box(r));
+                }
+            });
+            black_box(p.output()[0]).is_finite()
+        }
+        "rk4_step" => {
+            // The plant.rs bench's state (airborne, small roll and roll rate), commands near
+            // hover: airborne for the whole stretch.
+            let plant = Plant::new(Vehicle::qball2(), 1).ok()?;
+            let mut s = [0.0; 12];
+            s[2] = 1.0;
+            s[6] = 0.05;
+            s[9] = 0.3;
+            let w = [0.6, 0.59, 0.61, 0.595];
+            let mut ok = true;
+            icount_measured(&mut || {
+                for _ in 0..N {
+                    match plant.step(black_box(&s), black_box(&w), black_box(DT)) {
+                        Ok(next) => s = next,
+                        Err(_) => ok = false,
+                    }
+                }
+            });
+            ok
+        }
+        _ => return None,
+    })
+}
+
+fn main() -> ExitCode {
+    let case = std::env::args().nth(1).unwrap_or_default();
+    match run(&case) {
+        Some(true) => {
+            println!("icount_measured {N}");
+            ExitCode::SUCCESS
+        }
+        Some(false) => {
+            eprintln!("icount: case {case} did not run as it should");
+            ExitCode::FAILURE
+        }
+        None => {
+            eprintln!(
+                "usage: icount arc_step|arc_step_maneuver|closed_loop_step|\
+                 closed_loop_step_maneuver|closed_loop_step_sensing|prefilter_update|rk4_step"
+            );
+            ExitCode::from(2)
+        }
+    }
+}
