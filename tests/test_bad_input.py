@@ -988,24 +988,21 @@ def test_scenario_name_of_a_wrong_type():
 
 
 @needs_sweep
-@pytest.mark.xfail(strict=True, raises=AttributeError, reason="sweep calls executor.submit on whatever it is given")
-def test_known_bug_sweep_with_a_junk_executor():
+def test_sweep_with_a_junk_executor():
     with pytest.raises(TypeError, match="executor"):
         quadarc.sweep("paper-simulation", {"duration": [SHORT], "event_time": [0.01]}, executor="dask", progress=False)
 
 
 @needs_sweep
-@pytest.mark.xfail(strict=True, raises=AssertionError, reason="sweep: base and grid of the wrong type are not named")
 @pytest.mark.parametrize("kw, name", [({"base": 5}, "base"), ({"base": "paper-simulation", "grid": 5}, "grid")])
-def test_known_bug_sweep_arguments_not_named(kw, name):
+def test_sweep_arguments_are_named(kw, name):
     with pytest.raises(TypeError) as info:
         quadarc.sweep(progress=False, **kw)
     assert name in str(info.value)
 
 
 @needs_sweep
-@pytest.mark.xfail(strict=True, raises=AssertionError, reason="flight.rs Log::new reserves a log larger than memory and aborts the process")
-def test_known_bug_sweep_with_a_log_larger_than_memory():
+def test_sweep_with_a_log_larger_than_memory():
     code = ("import quadarc\n"
             "try:\n    quadarc.sweep([quadarc.Scenario(duration=1e9)], log=True, progress=False)\n"
             "except ValueError as e:\n    print('ValueError', e)\n")

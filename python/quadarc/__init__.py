@@ -45,6 +45,7 @@ from quadarc.scenario import (  # noqa: E402
     XBelow,
 )
 from quadarc.simulate import simulate  # noqa: E402
+from quadarc.sweep import SweepResult, sweep  # noqa: E402
 
 __all__ = [
     "STATE_NAMES",
@@ -71,6 +72,8 @@ __all__ = [
     "sensing_defaults",
     "scenarios",
     "simulate",
+    "sweep",
+    "SweepResult",
     "ParameterError",
     "Payload",
     "Plant",

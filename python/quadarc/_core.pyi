@@ -1,6 +1,6 @@
 """Type stubs of the compiled extension quadarc._core (checked by mypy.stubtest)."""
 
-from typing import final
+from typing import Callable, final
 
 import numpy as np
 import numpy.typing as npt
@@ -21,6 +21,7 @@ __all__ = [
     "pid_defaults",
     "rotor_lag_defaults",
     "sensing_defaults",
+    "sweep",
     "to_paper_state",
 ]
 
@@ -113,3 +114,9 @@ def pid_defaults(vehicle: Vehicle | None = None) -> dict[str, object]: ...
 def sensing_defaults() -> dict[str, object]: ...
 def rotor_lag_defaults() -> dict[str, object]: ...
 def fly(spec: dict[str, object], log: bool = True) -> dict[str, object]: ...
+def sweep(
+    specs: list[dict[str, object]],
+    log: bool = False,
+    threads: int | None = None,
+    progress: Callable[[int], object] | None = None,
+) -> list[dict[str, object]]: ...

@@ -9,6 +9,7 @@ mod control;
 mod errors;
 mod flight;
 mod plant;
+mod sweep;
 mod vehicle;
 
 use pyo3::prelude::*;
@@ -25,6 +26,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(control::arc_defaults, m)?)?;
     m.add_function(wrap_pyfunction!(control::pid_defaults, m)?)?;
     m.add_function(wrap_pyfunction!(flight::fly, m)?)?;
+    m.add_function(wrap_pyfunction!(sweep::sweep, m)?)?;
     m.add_function(wrap_pyfunction!(flight::sensing_defaults, m)?)?;
     m.add_function(wrap_pyfunction!(flight::rotor_lag_defaults, m)?)?;
     m.add_function(wrap_pyfunction!(plant::to_paper_state, m)?)?;

@@ -1,0 +1,157 @@
+//! Many flights at once: scenario specs (the plain dicts of python/quadarc/scenario.py) parsed
+//! with the GIL held, flown in parallel on a rayon pool with the GIL released, each returning
+//! the metrics the core computed during its flight (and its log only when asked for).
+//!
+//! While the flights run, the calling thread wakes every few tens of milliseconds to check for
+//! signals (Ctrl-C) and to report progress; a pending signal stops every flight at its next
+//! slice of periods and the call raises it. Results are placed by index, so they do not depend
+//! on the number of threads.
+
+use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
+use std::sync::mpsc;
+use std::time::Duration;
+
+use pyo3::exceptions::PyRuntimeError;
+use pyo3::prelude::*;
+use pyo3::types::{PyDict, PyList};
+use rayon::prelude::*;
+
+use arc_core::sim::metrics::Metrics;
+
+use crate::flight::{metrics_dict, parse_spec, FlightSpec, Log};
+
+/// Control periods flown between two looks at the stop flag (about 0.3 ms of work).
+const SLICE: u64 = 1000;
+/// How often the calling thread checks for signals and reports progress.
+const POLL: Duration = Duration::from_millis(25);
+
+/// Fly one parsed spec into its log (reserved beforehand, if any); `None` if stopped before
+/// the end.
+fn fly_one(
+    spec: &mut FlightSpec,
+    mut l: Option<Log>,
+    stop: &AtomicBool,
+) -> Option<(Metrics, Option<Log>)> {
+    let flight = &mut spec.flight;
+    while !flight.done() {
+        if stop.load(Ordering::Relaxed) {
+            return None;
+        }
+        match l.as_mut() {
+            Some(l) => flight.run_for(SLICE, l),
+            None => flight.run_for(SLICE, &mut ()),
+        };
+    }
+    Some((flight.metrics(), l))
+}
+
+/// Fly every spec of `specs` (a list of scenario spec dicts) in parallel on `threads` threads
+/// (default: one per core) and return, in order, one dict per flight as `fly` does:
+/// ``{"metrics": {...}, "log": {...} or None}``. `progress`, if given, is called with the
+/// number of flights finished so far, from the calling thread, a few times a second.
+#[pyfunction]
+#[pyo3(signature = (specs, log = false, threads = None, progress = None))]
+pub fn sweep<'py>(
+    py: Python<'py>,
+    specs: &Bound<'py, PyList>,
+    log: bool,
+    threads: Option<usize>,
+    progress: Option<Py<PyAny>>,
+) -> PyResult<Bound<'py, PyList>> {
+    // The same exception type, with the flight named.
+    let named = |i: usize, e: PyErr| {
+        PyErr::from_type(e.get_type(py), format!("specs[{i}]: {}", e.value(py)))
+    };
+    let mut parsed = Vec::with_capacity(specs.len());
+    for (i, spec) in specs.iter().enumerate() {
+        let d = spec.cast::<PyDict>().map_err(|_| {
+            pyo3::exceptions::PyTypeError::new_err(format!("specs[{i}] must be a dict"))
+        })?;
+        let p = parse_spec(d).map_err(|e| named(i, e))?;
+        // Logs are reserved now, so that one larger than memory is an error, not an abort.
+        let l = if log {
+            let steps = p.flight.total_steps() as usize;
+            Some(Log::try_new(p.record_every, steps).map_err(|e| named(i, e))?)
+        } else {
+            None
+        };
+        parsed.push((p, l));
+    }
+    let n_threads = match threads {
+        Some(0) | None => std::thread::available_parallelism().map_or(1, |n| n.get()),
+        Some(n) => n,
+    };
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(n_threads)
+        .build()
+        .map_err(|e| PyRuntimeError::new_err(format!("cannot start {n_threads} threads: {e}")))?;
+
+    let stop = AtomicBool::new(false);
+    let done = AtomicUsize::new(0);
+    let (results, interrupted) = py.detach(|| {
+        let (tx, rx) = mpsc::channel::<()>();
+        std::thread::scope(|s| {
+            let worker = s.spawn(|| {
+                let out: Vec<Option<(Metrics, Option<Log>)>> = pool.install(|| {
+                    parsed
+                        .par_iter_mut()
+                        .map(|(spec, l)| {
+                            let r = fly_one(spec, l.take(), &stop);
+                            done.fetch_add(1, Ordering::Relaxed);
+                            r
+                        })
+                        .collect()
+                });
+                // The receiver outlives this thread inside the scope; a send cannot fail.
+                let _ = tx.send(());
+                out
+            });
+            let mut interrupted: Option<PyErr> = None;
+            let mut reported = usize::MAX;
+            loop {
+                let finished = rx.recv_timeout(POLL).is_ok();
+                Python::attach(|py| {
+                    if interrupted.is_none() {
+                        if let Err(e) = py.check_signals() {
+                            stop.store(true, Ordering::Relaxed);
+                            interrupted = Some(e);
+                        }
+                    }
+                    let n = done.load(Ordering::Relaxed);
+                    if let (Some(cb), None) = (&progress, &interrupted) {
+                        if n != reported {
+                            reported = n;
+                            if let Err(e) = cb.call1(py, (n,)) {
+                                stop.store(true, Ordering::Relaxed);
+                                interrupted = Some(e);
+                            }
+                        }
+                    }
+                });
+                if finished {
+                    break;
+                }
+            }
+            let out = worker.join();
+            (out, interrupted)
+        })
+    });
+    if let Some(e) = interrupted {
+        return Err(e);
+    }
+    let results =
+        results.map_err(|_| PyRuntimeError::new_err("a flight panicked; please report it"))?;
+    let out = PyList::empty(py);
+    for r in results {
+        let (metrics, logs) =
+            r.ok_or_else(|| PyRuntimeError::new_err("a flight was stopped before its end"))?;
+        let d = PyDict::new(py);
+        d.set_item("metrics", metrics_dict(py, &metrics)?)?;
+        match logs {
+            Some(l) => d.set_item("log", l.into_dict(py)?)?,
+            None => d.set_item("log", py.None())?,
+        }
+        out.append(d)?;
+    }
+    Ok(out)
+}
