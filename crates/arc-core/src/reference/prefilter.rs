@@ -31,6 +31,8 @@ pub struct Prefilter {
     gamma_u: Vec8,
     gamma_v: Vec8,
     xi: Vec8,
+    /// Exactly at rest at this value (set by `reset`, cleared by the first input that moves).
+    rest: Option<f64>,
     omega: f64,
     h: f64,
 }
@@ -94,6 +96,7 @@ impl Prefilter {
             gamma_u,
             gamma_v,
             xi: Vec8::zeros(),
+            rest: Some(0.0),
             omega,
             h,
         })
@@ -117,11 +120,20 @@ impl Prefilter {
     /// Put the filter at rest at value r (all derivatives zero).
     pub fn reset(&mut self, r: f64) {
         self.xi = Vec8::from_fn(|i, _| if i == 0 { r } else { 0.0 });
+        self.rest = Some(r);
     }
 
     /// Advance one step: the input moves linearly from `r_start` (its right limit at this grid
     /// point) to `r_end` (its left limit at the next grid point).
     pub fn update(&mut self, r_start: f64, r_end: f64) {
+        // At rest at r with the input held at r the exact solution stays [r, 0, …]: skip the
+        // 8 × 8 product (most channels of most flights sit still most of the time).
+        if let Some(r) = self.rest {
+            if r_start == r && r_end == r {
+                return;
+            }
+        }
+        self.rest = None;
         let slope_h = r_end - r_start; // (slope · h); Γv already carries the 1/h.
         self.xi = self.phi * self.xi + self.gamma_u * r_start + self.gamma_v * (slope_h / self.h);
     }
@@ -220,6 +232,23 @@ mod tests {
             p *= n;
         }
         assert!(p.norm() < 1e-6 * omega.powi(8), "{}", p.norm());
+    }
+
+    #[test]
+    fn rest_is_held_exactly_and_left_on_the_first_move() {
+        let mut f = Prefilter::new(4.0, 1e-3).unwrap();
+        f.reset(0.7);
+        for _ in 0..1000 {
+            f.update(0.7, 0.7);
+        }
+        assert_eq!(f.state(), [0.7, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0]);
+        // The same move from rest, with and without the held stretch before it, is the same.
+        let mut g = Prefilter::new(4.0, 1e-3).unwrap();
+        g.reset(0.7);
+        f.update(0.7, 1.0);
+        g.update(0.7, 1.0);
+        assert_eq!(f.state(), g.state());
+        assert!(f.state()[0] > 0.7 - 1e-12 && f.state()[7] > 0.0);
     }
 
     #[test]
