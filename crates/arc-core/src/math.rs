@@ -21,10 +21,32 @@ pub fn sin_cos(x: f64) -> (f64, f64) {
     libm::sincos(x)
 }
 
-/// sqrt(x) via libm.
+/// sqrt(x): IEEE 754 requires it correctly rounded, so the hardware instruction and libm give
+/// the same bits. libm uses SSE2's `sqrtsd` on x86_64 but integer arithmetic on 32-bit ARM
+/// (about 80 instructions); there (hard-float ABI, so a VFP is present) `vsqrt.f64` is used.
 #[inline]
 pub fn sqrt(x: f64) -> f64 {
-    libm::sqrt(x)
+    #[cfg(all(target_arch = "arm", target_abi = "eabihf"))]
+    {
+        vfp_sqrt(x)
+    }
+    #[cfg(not(all(target_arch = "arm", target_abi = "eabihf")))]
+    {
+        libm::sqrt(x)
+    }
+}
+
+#[cfg(all(target_arch = "arm", target_abi = "eabihf"))]
+#[inline]
+#[allow(unsafe_code)]
+fn vfp_sqrt(x: f64) -> f64 {
+    let r: f64;
+    // SAFETY: one VFP instruction on registers only: no memory, no stack; it can set FPSCR's
+    // cumulative exception flags, which nothing reads.
+    unsafe {
+        core::arch::asm!("vsqrt.f64 {r}, {x}", r = lateout(dreg) r, x = in(dreg) x, options(pure, nomem, nostack));
+    }
+    r
 }
 
 /// |x| via libm.
