@@ -93,16 +93,12 @@ mod tests {
 
     #[test]
     fn seeds_and_streams_are_reproducible_and_distinct() {
-        let a: Vec<u64> = (0..4)
-            .scan(Rng::new(1, 0), |r, _| Some(r.next_u64()))
-            .collect();
-        let b: Vec<u64> = (0..4)
-            .scan(Rng::new(1, 0), |r, _| Some(r.next_u64()))
-            .collect();
-        let c: Vec<u64> = (0..4)
-            .scan(Rng::new(1, 1), |r, _| Some(r.next_u64()))
-            .collect();
-        assert_eq!(a, b);
-        assert_ne!(a, c);
+        let draw = |seed, stream| {
+            let mut r = Rng::new(seed, stream);
+            [r.next_u64(), r.next_u64(), r.next_u64(), r.next_u64()]
+        };
+        assert_eq!(draw(1, 0), draw(1, 0));
+        assert_ne!(draw(1, 0), draw(1, 1));
+        assert_ne!(draw(1, 0), draw(2, 0));
     }
 }
