@@ -118,32 +118,46 @@ fn set_scalar(cfg: &mut ArcConfig, key: &str, v: f64) -> bool {
     true
 }
 
+/// The (name, value) pairs of a controller's overrides, every name a string among `allowed`.
+fn checked_params<'py>(
+    overrides: Option<&Bound<'py, PyDict>>,
+    allowed: &[&str],
+    kind: &str,
+) -> PyResult<Vec<(String, Bound<'py, PyAny>)>> {
+    let Some(d) = overrides else {
+        return Ok(Vec::new());
+    };
+    let mut out = Vec::with_capacity(d.len());
+    for (k, v) in d.iter() {
+        let key: String = k
+            .extract()
+            .map_err(|_| PyTypeError::new_err("controller parameter names must be strings"))?;
+        if !allowed.contains(&key.as_str()) {
+            return Err(PyTypeError::new_err(format!(
+                "unknown {kind} parameter '{key}'; expected one of: {}",
+                allowed.join(", ")
+            )));
+        }
+        out.push((key, v));
+    }
+    Ok(out)
+}
+
 /// The ARC configuration for `vehicle` with `overrides` (name → value) applied and validated.
 pub fn arc_config(
     vehicle: &arc_core::Vehicle,
     overrides: Option<&Bound<'_, PyDict>>,
 ) -> PyResult<ArcConfig> {
     let mut cfg = ArcConfig::for_vehicle(vehicle);
-    if let Some(d) = overrides {
-        for (k, v) in d.iter() {
-            let key: String = k
-                .extract()
-                .map_err(|_| PyTypeError::new_err("controller parameter names must be strings"))?;
-            if !ARC_PARAMS.contains(&key.as_str()) {
-                return Err(PyTypeError::new_err(format!(
-                    "unknown ARC parameter '{key}'; expected one of: {}",
-                    ARC_PARAMS.join(", ")
-                )));
-            }
-            match key.as_str() {
-                "theta_min" => cfg.theta_min = vector::<4>(&v, "theta_min")?,
-                "theta_max" => cfg.theta_max = vector::<4>(&v, "theta_max")?,
-                "theta0" => cfg.theta0 = vector::<4>(&v, "theta0")?,
-                "land_detector" => cfg.safety.land_detector = boolean(&v, "land_detector")?,
-                _ => {
-                    let x = real(&v, &key)?;
-                    set_scalar(&mut cfg, &key, x);
-                }
+    for (key, v) in checked_params(overrides, &ARC_PARAMS, "ARC")? {
+        match key.as_str() {
+            "theta_min" => cfg.theta_min = vector::<4>(&v, "theta_min")?,
+            "theta_max" => cfg.theta_max = vector::<4>(&v, "theta_max")?,
+            "theta0" => cfg.theta0 = vector::<4>(&v, "theta0")?,
+            "land_detector" => cfg.safety.land_detector = boolean(&v, "land_detector")?,
+            _ => {
+                let x = real(&v, &key)?;
+                set_scalar(&mut cfg, &key, x);
             }
         }
     }
@@ -206,35 +220,16 @@ pub fn pid_config(
     overrides: Option<&Bound<'_, PyDict>>,
 ) -> PyResult<PidConfig> {
     let mut cfg = PidConfig::for_vehicle(vehicle);
-    if let Some(d) = overrides {
-        for (k, v) in d.iter() {
-            let key: String = k
-                .extract()
-                .map_err(|_| PyTypeError::new_err("controller parameter names must be strings"))?;
-            if !PID_PARAMS.contains(&key.as_str()) {
-                return Err(PyTypeError::new_err(format!(
-                    "unknown PID parameter '{key}'; expected one of: {}",
-                    PID_PARAMS.join(", ")
-                )));
-            }
-            if key == "land_detector" {
-                cfg.safety.land_detector = boolean(&v, "land_detector")?;
-                continue;
-            }
-            let x = real(&v, &key)?;
-            if let Some(slot) = safety_slot(&mut cfg.safety, &key) {
-                *slot = x;
-                continue;
-            }
-            match pid_slot(&mut cfg, &key) {
-                Some(slot) => *slot = x,
-                None => {
-                    return Err(PyTypeError::new_err(format!(
-                        "unknown PID parameter '{key}'; expected one of: {}",
-                        PID_PARAMS.join(", ")
-                    )))
-                }
-            }
+    for (key, v) in checked_params(overrides, &PID_PARAMS, "PID")? {
+        if key == "land_detector" {
+            cfg.safety.land_detector = boolean(&v, "land_detector")?;
+            continue;
+        }
+        let x = real(&v, &key)?;
+        if let Some(slot) = safety_slot(&mut cfg.safety, &key) {
+            *slot = x;
+        } else if let Some(slot) = pid_slot(&mut cfg, &key) {
+            *slot = x;
         }
     }
     cfg.validate().map_err(param)?;
