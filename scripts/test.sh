@@ -13,7 +13,20 @@ cargo build --quiet -p arc-core --no-default-features
 echo "== rustfmt"
 cargo fmt --all --check
 echo "== clippy (all crates, all targets, warnings are errors)"
-cargo clippy --quiet --workspace --all-targets -- -D warnings
+# In a fresh clone, clippy's first probe of the compiler (target info, cached in
+# target/.rustc_info.json) has been seen to fail with unrelated text on its standard input and
+# the failure gets cached; a second run with the cache entry dropped succeeds. Retry once for
+# exactly that failure; any real lint still fails the run.
+if ! cargo clippy --quiet --workspace --all-targets -- -D warnings 2>target/clippy.log; then
+    if grep -q "failed to run \`rustc\` to learn about target-specific information" target/clippy.log; then
+        echo "  (compiler probe failed; dropping its cache entry and running clippy again)"
+        rm -f target/.rustc_info.json
+        cargo clippy --quiet --workspace --all-targets -- -D warnings
+    else
+        cat target/clippy.log
+        exit 1
+    fi
+fi
 echo "== stubtest (the .pyi stub matches the extension)"
 .venv/bin/python -m mypy.stubtest quadarc._core
 bash scripts/test-arm.sh
