@@ -72,25 +72,15 @@ fn safety_slot<'a>(c: &'a mut SafetyConfig, key: &str) -> Option<&'a mut f64> {
     })
 }
 
-fn safety_items(c: &SafetyConfig) -> [(&'static str, f64); 6] {
-    [
-        ("hold_timeout", c.hold_timeout),
-        ("descent_accel", c.descent_accel),
-        ("land_speed", c.land_speed),
-        ("land_height", c.land_height),
-        ("land_time", c.land_time),
-        ("ground_z", c.ground_z),
-    ]
-}
-
-fn set_scalar(cfg: &mut ArcConfig, key: &str, v: f64) -> bool {
+/// The scalar named `key` of an ARC configuration (gains, outer loop, safety), if there is one:
+/// the one place that maps names to fields, for setting and for listing.
+fn arc_slot<'a>(cfg: &'a mut ArcConfig, key: &str) -> Option<&'a mut f64> {
     if let Some(slot) = safety_slot(&mut cfg.safety, key) {
-        *slot = v;
-        return true;
+        return Some(slot);
     }
     let g = &mut cfg.gains;
     let o = &mut cfg.outer;
-    let slot = match key {
+    Some(match key {
         "k1" => &mut g.k1,
         "k2" => &mut g.k2,
         "eps1" => &mut g.eps1,
@@ -112,10 +102,8 @@ fn set_scalar(cfg: &mut ArcConfig, key: &str, v: f64) -> bool {
         "kd" => &mut o.kd,
         "tilt_max" => &mut o.tilt_max,
         "integral_limit" => &mut o.integral_limit,
-        _ => return false,
-    };
-    *slot = v;
-    true
+        _ => return None,
+    })
 }
 
 /// The (name, value) pairs of a controller's overrides, every name a string among `allowed`.
@@ -157,7 +145,9 @@ pub fn arc_config(
             "land_detector" => cfg.safety.land_detector = boolean(&v, "land_detector")?,
             _ => {
                 let x = real(&v, &key)?;
-                set_scalar(&mut cfg, &key, x);
+                if let Some(slot) = arc_slot(&mut cfg, &key) {
+                    *slot = x;
+                }
             }
         }
     }
@@ -192,6 +182,9 @@ pub const PID_PARAMS: [&str; 22] = [
 ];
 
 fn pid_slot<'a>(cfg: &'a mut PidConfig, key: &str) -> Option<&'a mut f64> {
+    if let Some(slot) = safety_slot(&mut cfg.safety, key) {
+        return Some(slot);
+    }
     let g = &mut cfg.gains;
     let o = &mut cfg.outer;
     Some(match key {
@@ -226,9 +219,7 @@ pub fn pid_config(
             continue;
         }
         let x = real(&v, &key)?;
-        if let Some(slot) = safety_slot(&mut cfg.safety, &key) {
-            *slot = x;
-        } else if let Some(slot) = pid_slot(&mut cfg, &key) {
+        if let Some(slot) = pid_slot(&mut cfg, &key) {
             *slot = x;
         }
     }
@@ -244,9 +235,6 @@ pub fn pid_config_dict<'py>(py: Python<'py>, cfg: &PidConfig) -> PyResult<Bound<
         if let Some(v) = pid_slot(&mut c, k) {
             d.set_item(k, *v)?;
         }
-    }
-    for (k, v) in safety_items(&cfg.safety) {
-        d.set_item(k, v)?;
     }
     d.set_item("land_detector", cfg.safety.land_detector)?;
     Ok(d)
@@ -266,35 +254,11 @@ pub fn pid_defaults<'py>(
 /// The configuration as a dict of the names in [`ARC_PARAMS`].
 pub fn config_dict<'py>(py: Python<'py>, cfg: &ArcConfig) -> PyResult<Bound<'py, PyDict>> {
     let d = PyDict::new(py);
-    let g = &cfg.gains;
-    let o = &cfg.outer;
-    for (k, v) in [
-        ("k1", g.k1),
-        ("k2", g.k2),
-        ("eps1", g.eps1),
-        ("gamma1", g.gamma1),
-        ("k5", g.k5),
-        ("k6", g.k6),
-        ("eps2", g.eps2),
-        ("gamma2", g.gamma2),
-        ("k9", g.k9),
-        ("k10", g.k10),
-        ("eps3", g.eps3),
-        ("gamma3", g.gamma3),
-        ("k11", g.k11),
-        ("k12", g.k12),
-        ("eps4", g.eps4),
-        ("gamma4", g.gamma4),
-        ("kp", o.kp),
-        ("ki", o.ki),
-        ("kd", o.kd),
-        ("tilt_max", o.tilt_max),
-        ("integral_limit", o.integral_limit),
-    ] {
-        d.set_item(k, v)?;
-    }
-    for (k, v) in safety_items(&cfg.safety) {
-        d.set_item(k, v)?;
+    let mut c = *cfg;
+    for k in ARC_PARAMS {
+        if let Some(v) = arc_slot(&mut c, k) {
+            d.set_item(k, *v)?;
+        }
     }
     d.set_item("land_detector", cfg.safety.land_detector)?;
     d.set_item("theta_min", cfg.theta_min.to_vec())?;

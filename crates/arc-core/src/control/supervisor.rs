@@ -25,7 +25,7 @@
 use super::flags;
 use super::{Measurement, ReferenceSample};
 use crate::error::{finite, non_negative, positive, Error};
-use crate::math::{abs, cos};
+use crate::math::{abs, all_finite, cos};
 
 /// Parameters of the failsafe and the land detector.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -104,10 +104,6 @@ pub struct Supervisor {
 
 /// |cos φ| of an attitude must reach this for the Euler rates to be usable.
 pub use super::arc::MIN_COS_ROLL;
-
-fn all_finite<const N: usize>(xs: &[f64; N]) -> bool {
-    xs.iter().all(|v| v.is_finite())
-}
 
 impl Supervisor {
     /// A supervisor with a validated configuration, starting not landed and with nothing held.
