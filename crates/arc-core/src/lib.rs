@@ -17,6 +17,7 @@ extern crate std;
 
 pub mod control;
 pub mod error;
+pub mod kinematics;
 pub mod math;
 pub mod plant;
 pub mod reference;

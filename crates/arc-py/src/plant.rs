@@ -204,7 +204,7 @@ pub fn to_paper_state<'py>(
     let (rs, two_d) = vector_or_rows::<12>(state, "state")?;
     let out: Vec<[f64; 12]> = rs
         .iter()
-        .map(arc_core::plant::kinematics::to_paper_state)
+        .map(arc_core::kinematics::to_paper_state)
         .collect();
     if two_d {
         Ok(to_numpy_rows(py, out)?.into_any())

@@ -16,13 +16,10 @@ use super::projection;
 use super::supervisor::{descent_command, Decision, SafetyConfig, Supervisor};
 use super::{flags, Measurement, ReferenceSample};
 use crate::error::{finite, non_negative, ordered, positive, Error};
+use crate::kinematics::MIN_COS_ROLL;
 use crate::math::{abs, cos, wrap_angle};
 use crate::plant::rotors::Commands;
 use crate::vehicle::Vehicle;
-
-/// Smallest |cos φ| accepted: below it (within about 0.06° of ±90° roll) the Euler rates are
-/// singular and the measurement is rejected.
-pub const MIN_COS_ROLL: f64 = 1e-3;
 
 /// The inner-loop gains of Table I, by channel.
 #[derive(Debug, Clone, Copy, PartialEq)]

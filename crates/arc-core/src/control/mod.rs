@@ -11,7 +11,7 @@ pub mod pid;
 pub mod projection;
 pub mod supervisor;
 
-use crate::plant::kinematics::euler_rates;
+use crate::kinematics::euler_rates;
 pub use crate::reference::ReferenceSample;
 use crate::state::State;
 pub use arc::{ArcConfig, ArcController, ArcGains, ArcStatus};

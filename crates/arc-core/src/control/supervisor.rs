@@ -25,6 +25,7 @@
 use super::flags;
 use super::{Measurement, ReferenceSample};
 use crate::error::{finite, non_negative, positive, Error};
+use crate::kinematics::MIN_COS_ROLL;
 use crate::math::{abs, all_finite, cos};
 
 /// Parameters of the failsafe and the land detector.
@@ -101,9 +102,6 @@ pub struct Supervisor {
     landed: bool,
     candidate_for: f64,
 }
-
-/// |cos φ| of an attitude must reach this for the Euler rates to be usable.
-pub use super::arc::MIN_COS_ROLL;
 
 impl Supervisor {
     /// A supervisor with a validated configuration, starting not landed and with nothing held.

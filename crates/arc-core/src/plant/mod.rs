@@ -5,7 +5,6 @@
 //! The controller is never told about the payload: it sees only measurements.
 
 pub mod actuator;
-pub mod kinematics;
 pub mod payload;
 pub mod rk4;
 pub mod rotors;

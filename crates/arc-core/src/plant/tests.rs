@@ -1,7 +1,7 @@
 //! Plant tests against closed-form truth. The scipy DOP853 comparison lives in tests/ (Python).
 
 use super::*;
-use crate::plant::kinematics::rotation;
+use crate::kinematics::rotation;
 
 const QB: fn() -> Vehicle = Vehicle::qball2;
 

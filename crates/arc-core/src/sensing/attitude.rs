@@ -7,8 +7,8 @@
 use nalgebra::Vector3;
 
 use crate::error::{non_negative, positive, Error};
+use crate::kinematics::euler_rates;
 use crate::math::wrap_angle;
-use crate::plant::kinematics::euler_rates;
 
 /// Tuning of the attitude filter.
 #[derive(Debug, Clone, Copy, PartialEq)]

@@ -127,7 +127,7 @@ impl Event {
                 anchor,
                 length,
             } => {
-                let r = crate::plant::kinematics::rotation(
+                let r = crate::kinematics::rotation(
                     s[crate::state::PHI],
                     s[crate::state::THETA],
                     s[crate::state::PSI],

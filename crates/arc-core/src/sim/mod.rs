@@ -330,7 +330,7 @@ impl<C: Controller> Flight<C> {
         if let Some(wind) = &mut self.wind {
             let vw = wind.velocity(t, self.dt);
             let s = &self.state;
-            let rot = crate::plant::kinematics::rotation(s[6], s[7], s[8]);
+            let rot = crate::kinematics::rotation(s[6], s[7], s[8]);
             let (force, torque) = wind.wrench(vw, nalgebra::Vector3::new(s[3], s[4], s[5]), &rot);
             if self.plant.set_wind(Disturbance { force, torque }).is_err() {
                 self.diverged = true;

@@ -3,7 +3,7 @@
 
 use super::*;
 use crate::control::flags;
-use crate::plant::kinematics::body_rates;
+use crate::kinematics::body_rates;
 use crate::vehicle::Vehicle;
 
 fn ctrl() -> ArcController {

@@ -3,11 +3,17 @@
 //! R = Rz(ψ) Rx(φ) Ry(θ) maps body to inertial coordinates. Body rates and Euler rates are
 //! related by ω = W(φ, θ) [φ̇, θ̇, ψ̇] (eq. 9 with ω, not ω̇, on the left); det W = cos φ, so the
 //! Euler rates are singular at φ = ±90°.
+//!
+//! At the crate root because the controllers, the sensing chain and the simulator all use it.
 
 use nalgebra::{Matrix3, Vector3};
 
 use crate::math::sin_cos;
 use crate::state::{State, P, PHI, PSI, Q, R, THETA, VX, VY, VZ, X, Y, Z};
+
+/// Smallest |cos φ| accepted: below it (within about 0.06° of ±90° roll) the Euler rates are
+/// singular and the measurement is rejected.
+pub const MIN_COS_ROLL: f64 = 1e-3;
 
 /// R = Rz(ψ) Rx(φ) Ry(θ), multiplied out as in eq. (2).
 pub fn rotation(phi: f64, theta: f64, psi: f64) -> Matrix3<f64> {
