@@ -15,6 +15,7 @@
 #[cfg(all(test, not(feature = "std")))]
 extern crate std;
 
+pub mod airframe;
 pub mod control;
 pub mod error;
 pub mod kinematics;
@@ -27,12 +28,12 @@ pub mod sim;
 pub mod state;
 pub mod vehicle;
 
+pub use airframe::Commands;
 pub use control::{
     ArcConfig, ArcController, ArcGains, Measurement, OuterPidGains, ReferenceSample,
 };
 pub use error::Error;
 pub use plant::payload::Payload;
-pub use plant::rotors::Commands;
 pub use plant::{Disturbance, Plant};
 pub use state::State;
 pub use vehicle::Vehicle;

@@ -15,10 +15,10 @@ use super::outer::{OuterInput, OuterOutput, OuterPid, OuterPidGains};
 use super::projection;
 use super::supervisor::{descent_command, Decision, SafetyConfig, Supervisor};
 use super::{flags, Measurement, ReferenceSample};
+use crate::airframe::Commands;
 use crate::error::{finite, non_negative, ordered, positive, Error};
 use crate::kinematics::MIN_COS_ROLL;
 use crate::math::{abs, cos, wrap_angle};
-use crate::plant::rotors::Commands;
 use crate::vehicle::Vehicle;
 
 /// The inner-loop gains of Table I, by channel.

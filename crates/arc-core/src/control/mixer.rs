@@ -1,7 +1,6 @@
 //! Inverse mixing with prioritised saturation: virtual inputs u in w² units → rotor commands.
 //!
-//! u = M0 w² with M0 = [1 1 1 1; 0 0 1 −1; 1 −1 0 0; 1 1 −1 −1] (eq. 12 divided through by the
-//! constants the design model folds into Θ). When the exact w² = M0⁻¹u fits in [0, 1]⁴ it is used
+//! u = M0 w² (M0 of [`crate::airframe`]). When the exact w² = M0⁻¹u fits in [0, 1]⁴ it is used
 //! as is. Otherwise what gives way, in order:
 //! 1. yaw first: u4 is scaled by the largest λ ∈ [0, 1] that fits;
 //! 2. collective thrust next: u1 moves only as far as roll and pitch need to fit;
@@ -12,6 +11,7 @@
 //! deficit is.
 
 use super::flags;
+use crate::airframe::{m0, m0_inverse};
 use crate::math::{abs, clamp, max, min, sqrt};
 
 /// The result of mixing.
@@ -23,23 +23,6 @@ pub struct Mixed {
     pub u_applied: [f64; 4],
     /// Saturation flags (see [`super::flags`]).
     pub flags: u32,
-}
-
-/// w² = M0⁻¹ u, unclipped.
-pub fn inverse(u: &[f64; 4]) -> [f64; 4] {
-    let [u1, u2, u3, u4] = *u;
-    [
-        (u1 + u4) / 4.0 + u3 / 2.0,
-        (u1 + u4) / 4.0 - u3 / 2.0,
-        (u1 - u4) / 4.0 + u2 / 2.0,
-        (u1 - u4) / 4.0 - u2 / 2.0,
-    ]
-}
-
-/// u = M0 w².
-pub fn forward(w2: &[f64; 4]) -> [f64; 4] {
-    let [a, b, c, d] = *w2;
-    [a + b + c + d, c - d, a - b, a + b - c - d]
 }
 
 fn fits(w2: &[f64; 4]) -> bool {
@@ -56,7 +39,7 @@ pub fn mix(u: &[f64; 4]) -> Mixed {
     let w2 = if !finite {
         [0.0; 4]
     } else {
-        let exact = inverse(u);
+        let exact = m0_inverse(u);
         if fits(&exact) {
             exact
         } else {
@@ -106,7 +89,7 @@ pub fn mix(u: &[f64; 4]) -> Mixed {
     }
     Mixed {
         w: w2.map(sqrt),
-        u_applied: forward(&w2),
+        u_applied: m0(&w2),
         flags: fl,
     }
 }
@@ -116,17 +99,8 @@ mod tests {
     use super::*;
 
     #[test]
-    fn inverse_inverts_forward() {
-        let w2 = [0.1, 0.7, 0.35, 0.5];
-        let back = inverse(&forward(&w2));
-        for (a, b) in back.iter().zip(&w2) {
-            assert!((a - b).abs() < 1e-15);
-        }
-    }
-
-    #[test]
     fn feasible_commands_pass_unchanged() {
-        let u = forward(&[0.2, 0.9, 0.0, 1.0]);
+        let u = m0(&[0.2, 0.9, 0.0, 1.0]);
         let m = mix(&u);
         assert_eq!(m.flags & !flags::ROTOR_SATURATED, 0);
         for (a, b) in m.u_applied.iter().zip(&u) {

@@ -12,9 +12,9 @@ use super::mixer::{mix, Mixed};
 use super::outer::{OuterInput, OuterPid, OuterPidGains};
 use super::supervisor::{descent_command, Decision, SafetyConfig, Supervisor};
 use super::{flags, Measurement, ReferenceSample};
+use crate::airframe::Commands;
 use crate::error::{non_negative, positive, Error};
 use crate::math::{clamp, wrap_angle};
-use crate::plant::rotors::Commands;
 use crate::vehicle::Vehicle;
 
 /// Gains of the cascade's inner loops.

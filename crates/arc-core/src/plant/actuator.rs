@@ -5,9 +5,9 @@
 //! Over one control period the commanded speed c is held, so w(t) = c + (w₀ − c) e^{−t/τ}
 //! exactly; the plant is given the period's mean speed c + (w₀ − c)(τ/h)(1 − e^{−h/τ}).
 
+use crate::airframe::Commands;
 use crate::error::{finite, positive, Error};
 use crate::math::{clamp, exp};
-use crate::plant::rotors::Commands;
 
 /// Default rotor time constant (s): a typical figure for small brushless rotors.
 pub const DEFAULT_TIME_CONSTANT: f64 = 0.04;

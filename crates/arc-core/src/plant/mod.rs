@@ -12,12 +12,13 @@ pub mod wind;
 
 use nalgebra::{Matrix3, Vector3};
 
+use crate::airframe::Commands;
 use crate::error::{finite, positive, Error};
 use crate::math::sin_cos;
 use crate::state::{State, P, PHI, PSI, Q, R, THETA, VX, VY, VZ, X, Y, Z};
 use crate::vehicle::Vehicle;
 use payload::Payload;
-use rotors::{clip_commands, wrench, Commands, Wrench};
+use rotors::{clip_commands, wrench, Wrench};
 
 /// External force (inertial frame, N) and torque (body frame, N m) acting on the vehicle,
 /// e.g. wind. Held constant over a control period by the simulator.

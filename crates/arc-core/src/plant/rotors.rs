@@ -1,17 +1,14 @@
 //! Rotor model and forward mixing (eqs. 10–12).
 //!
-//! T_i = cT w_i², Q_i = cQ w_i² with w_i ∈ [0, 1] the normalised command (PWM). The mixing
-//! matrix is eq. (12) with its τx row corrected to (0, 0, d cT, −d cT): rotor 1 sits at
-//! (−d, 0), rotor 2 at (+d, 0), rotor 3 at (0, +d), rotor 4 at (0, −d) in the body frame;
-//! rotors 1 and 2 spin opposite to 3 and 4.
+//! T_i = cT w_i², Q_i = cQ w_i² with w_i ∈ [0, 1] the normalised command (PWM). The mixing is
+//! eq. (12) with its τx row corrected: M0 of [`crate::airframe`] (the rotor layout is there)
+//! scaled by cT, d cT and cQ.
 
 use nalgebra::Vector3;
 
+use crate::airframe::{m0, Commands};
 use crate::error::Error;
 use crate::vehicle::Vehicle;
-
-/// Four rotor commands w_i (normalised rotor speed = PWM, dimensionless).
-pub type Commands = [f64; 4];
 
 /// Total thrust along body z (N) and body torque (N m) produced by the rotors.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -45,9 +42,10 @@ pub fn wrench(v: &Vehicle, w2: &[f64; 4], efficiency: &[f64; 4]) -> Wrench {
         w2[3] * efficiency[3],
     ];
     let (ct, cq, arm) = (v.ct(), v.cq(), v.arm());
+    let [sum, roll, pitch, yaw] = m0(&[a, b, c, d]);
     Wrench {
-        thrust: ct * (a + b + c + d),
-        torque: Vector3::new(arm * ct * (c - d), arm * ct * (a - b), cq * (a + b - c - d)),
+        thrust: ct * sum,
+        torque: Vector3::new(arm * ct * roll, arm * ct * pitch, cq * yaw),
     }
 }
 

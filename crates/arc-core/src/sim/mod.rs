@@ -9,10 +9,10 @@
 pub mod events;
 pub mod metrics;
 
+use crate::airframe::Commands;
 use crate::control::{ArcController, Measurement, PidController, ReferenceSample};
 use crate::error::{positive, Error};
 use crate::plant::actuator::RotorLag;
-use crate::plant::rotors::Commands;
 use crate::plant::wind::Wind;
 use crate::plant::{Disturbance, Plant};
 use crate::reference::ReferenceGenerator;
