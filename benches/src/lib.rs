@@ -3,13 +3,13 @@
 //! builds it in Python, and inputs recorded along that flight, so that every benchmark measures
 //! the laws on the states they really meet.
 
-use arc_core::control::{ArcController, Measurement, ReferenceSample};
+use arc_core::control::{ArcController, ReferenceSample};
 use arc_core::reference::{Profile, ReferenceGenerator, Setpoint};
 use arc_core::sensing::{SensingConfig, SensorSuite};
 use arc_core::sim::events::{Action, Event, EventList};
 use arc_core::sim::metrics::MetricsConfig;
 use arc_core::sim::{AnyController, Flight, Observer, Sample};
-use arc_core::{Payload, Plant, Vehicle};
+use arc_core::{Measurement, Payload, Plant, Vehicle};
 
 /// Control period of the paper's simulation (s).
 pub const DT: f64 = 1e-3;

@@ -7,10 +7,8 @@
 //! within [θ_min, θ_max] of the configuration in force; `reset` restores θ̂(0).
 #![no_main]
 
-use arc_core::control::{
-    ArcConfig, ArcController, ArcGains, Measurement, OuterPidGains, ReferenceSample,
-};
-use arc_core::Vehicle;
+use arc_core::control::{ArcConfig, ArcController, ArcGains, OuterPidGains, ReferenceSample};
+use arc_core::{Measurement, Vehicle};
 use libfuzzer_sys::fuzz_target;
 use nalgebra::Matrix3;
 use quadarc_fuzz::Input;

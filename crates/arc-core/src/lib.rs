@@ -20,6 +20,7 @@ pub mod control;
 pub mod error;
 pub mod kinematics;
 pub mod math;
+pub mod measurement;
 pub mod plant;
 pub mod reference;
 pub mod rng;
@@ -29,10 +30,9 @@ pub mod state;
 pub mod vehicle;
 
 pub use airframe::Commands;
-pub use control::{
-    ArcConfig, ArcController, ArcGains, Measurement, OuterPidGains, ReferenceSample,
-};
+pub use control::{ArcConfig, ArcController, ArcGains, OuterPidGains, ReferenceSample};
 pub use error::Error;
+pub use measurement::Measurement;
 pub use plant::payload::Payload;
 pub use plant::{Disturbance, Plant};
 pub use state::State;

@@ -41,8 +41,7 @@ use arc_core::control as ctl;
 use arc_core::control::flags;
 use arc_core::control::supervisor::SafetyConfig;
 use arc_core::reference::{setpoint, Profile, ReferenceGenerator, ReferenceSample, Setpoint};
-use arc_core::{Payload, Plant, Vehicle};
-use ctl::Measurement;
+use arc_core::{Measurement, Payload, Plant, Vehicle};
 
 /// Version of this ABI: bumped whenever a function or a struct layout changes.
 pub const ARC_FFI_ABI_VERSION: u32 = 1;

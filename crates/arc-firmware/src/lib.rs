@@ -18,11 +18,11 @@
 #[cfg(test)]
 extern crate std;
 
-use arc_core::control::{flags, ArcController, Measurement};
+use arc_core::control::{flags, ArcController};
 use arc_core::math::max;
 use arc_core::reference::{Profile, ReferenceGenerator, ReferenceSample, Setpoint};
 use arc_core::state::Z;
-use arc_core::{Commands, Error, Payload, Plant, State, Vehicle};
+use arc_core::{Commands, Error, Measurement, Payload, Plant, State, Vehicle};
 
 /// FNV-1a, 64 bit.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]

@@ -14,9 +14,9 @@ use std::hint::black_box;
 use std::mem::MaybeUninit;
 use std::ptr;
 
-use arc_core::control::{ArcController, Measurement};
+use arc_core::control::ArcController;
 use arc_core::reference::{Profile, ReferenceGenerator, ReferenceSample, Setpoint};
-use arc_core::{Commands, Plant, Vehicle};
+use arc_core::{Commands, Measurement, Plant, Vehicle};
 use arc_ffi as ffi;
 #[cfg(feature = "prove")]
 use no_panic::no_panic;

@@ -7,7 +7,8 @@ use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyDictMethods};
 
 use arc_core::control::supervisor::SafetyConfig;
-use arc_core::control::{flags, ArcConfig, ArcController, Measurement, PidConfig, ReferenceSample};
+use arc_core::control::{flags, ArcConfig, ArcController, PidConfig, ReferenceSample};
+use arc_core::Measurement;
 
 use crate::arrays::{arg_dt, boolean, fixed_rows, real, vector};
 use crate::errors::{param, param_at};

@@ -14,11 +14,12 @@ use super::mixer::{mix, Mixed};
 use super::outer::{OuterInput, OuterOutput, OuterPid, OuterPidGains};
 use super::projection;
 use super::supervisor::{descent_command, Decision, SafetyConfig, Supervisor};
-use super::{flags, Measurement, ReferenceSample};
+use super::{flags, ReferenceSample};
 use crate::airframe::Commands;
 use crate::error::{finite, non_negative, ordered, positive, Error};
 use crate::kinematics::MIN_COS_ROLL;
 use crate::math::{abs, cos, wrap_angle};
+use crate::measurement::Measurement;
 use crate::vehicle::Vehicle;
 
 /// The inner-loop gains of Table I, by channel.

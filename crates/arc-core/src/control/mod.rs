@@ -1,8 +1,8 @@
 //! Controllers: one law, one file. Each knows the nominal vehicle only, never the plant it
 //! flies in (the payload stays hidden from it).
 //!
-//! One control period: a [`Measurement`] and a [`ReferenceSample`] go in, four rotor commands
-//! come out, and a status records what happened.
+//! One control period: a [`Measurement`](crate::measurement::Measurement) and a
+//! [`ReferenceSample`] go in, four rotor commands come out, and a status records what happened.
 
 pub mod arc;
 pub mod mixer;
@@ -11,56 +11,10 @@ pub mod pid;
 pub mod projection;
 pub mod supervisor;
 
-use crate::kinematics::euler_rates;
 pub use crate::reference::ReferenceSample;
-use crate::state::State;
 pub use arc::{ArcConfig, ArcController, ArcGains, ArcStatus};
 pub use outer::OuterPidGains;
 pub use pid::{PidConfig, PidController, PidGains};
-
-/// What a controller reads each period, in the plant's layout: position and velocity in the
-/// inertial frame (m, m/s), Z-X-Y Euler angles (rad), body rates (rad/s).
-#[derive(Debug, Clone, Copy, PartialEq, Default)]
-pub struct Measurement {
-    /// [x, y, z] (m).
-    pub position: [f64; 3],
-    /// [vx, vy, vz] (m/s).
-    pub velocity: [f64; 3],
-    /// [φ, θ, ψ] (rad).
-    pub euler: [f64; 3],
-    /// [p, q, r] (rad/s).
-    pub body_rates: [f64; 3],
-}
-
-impl Measurement {
-    /// The measurement an ideal sensor gives of a plant state.
-    pub fn from_state(s: &State) -> Self {
-        let [x, y, z, vx, vy, vz, phi, theta, psi, p, q, r] = *s;
-        Self {
-            position: [x, y, z],
-            velocity: [vx, vy, vz],
-            euler: [phi, theta, psi],
-            body_rates: [p, q, r],
-        }
-    }
-
-    /// True if every component is finite.
-    pub fn is_finite(&self) -> bool {
-        self.position
-            .iter()
-            .chain(&self.velocity)
-            .chain(&self.euler)
-            .chain(&self.body_rates)
-            .all(|v| v.is_finite())
-    }
-
-    /// Euler-angle rates [φ̇, θ̇, ψ̇] from the body rates (inverse of eq. 9).
-    pub fn euler_rates(&self) -> [f64; 3] {
-        let [phi, theta, _] = self.euler;
-        let e = euler_rates(phi, theta, self.body_rates.into());
-        [e.x, e.y, e.z]
-    }
-}
 
 /// Status flags, as bits, so that they cross a C ABI unchanged.
 pub mod flags {

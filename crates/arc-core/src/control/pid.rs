@@ -11,10 +11,11 @@
 use super::mixer::{mix, Mixed};
 use super::outer::{OuterInput, OuterPid, OuterPidGains};
 use super::supervisor::{descent_command, Decision, SafetyConfig, Supervisor};
-use super::{flags, Measurement, ReferenceSample};
+use super::{flags, ReferenceSample};
 use crate::airframe::Commands;
 use crate::error::{non_negative, positive, Error};
 use crate::math::{clamp, wrap_angle};
+use crate::measurement::Measurement;
 use crate::vehicle::Vehicle;
 
 /// Gains of the cascade's inner loops.

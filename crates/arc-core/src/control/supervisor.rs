@@ -23,10 +23,11 @@
 //!   at take-off). It takes off, and adaptation resumes, when the reference leaves the ground.
 
 use super::flags;
-use super::{Measurement, ReferenceSample};
+use super::ReferenceSample;
 use crate::error::{finite, non_negative, positive, Error};
 use crate::kinematics::MIN_COS_ROLL;
 use crate::math::{abs, all_finite, cos};
+use crate::measurement::Measurement;
 
 /// Parameters of the failsafe and the land detector.
 #[derive(Debug, Clone, Copy, PartialEq)]

@@ -16,10 +16,10 @@ pub mod attitude;
 
 use nalgebra::Vector3;
 
-use crate::control::Measurement;
 use crate::error::{finite, non_negative, positive, Error};
 use crate::kinematics::rotation;
 use crate::math::{atan2, exp, sqrt, wrap_angle};
+use crate::measurement::Measurement;
 use crate::rng::Rng;
 use crate::state::{State, P, PHI, PSI, Q, R, THETA, X, Y, Z};
 use attitude::{AttitudeFilter, KfConfig};

@@ -408,7 +408,7 @@ mod tests {
             state,
             reference,
             setpoint: [x_sp, 0.0, z_ref, 0.0],
-            measurement: crate::control::Measurement::from_state(&state),
+            measurement: crate::measurement::Measurement::from_state(&state),
             w: [0.5; 4],
             w_applied: [0.5; 4],
             controller: ControllerSnapshot {

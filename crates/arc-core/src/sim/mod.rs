@@ -10,8 +10,9 @@ pub mod events;
 pub mod metrics;
 
 use crate::airframe::Commands;
-use crate::control::{ArcController, Measurement, PidController, ReferenceSample};
+use crate::control::{ArcController, PidController, ReferenceSample};
 use crate::error::{positive, Error};
+use crate::measurement::Measurement;
 use crate::plant::actuator::RotorLag;
 use crate::plant::wind::Wind;
 use crate::plant::{Disturbance, Plant};

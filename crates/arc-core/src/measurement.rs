@@ -1,0 +1,49 @@
+//! What the sensing chain (or an ideal sensor) hands a controller each period, in the plant
+//! state's layout (see [`crate::state`]).
+
+use crate::kinematics::euler_rates;
+use crate::state::State;
+
+/// What a controller reads each period, in the plant's layout: position and velocity in the
+/// inertial frame (m, m/s), Z-X-Y Euler angles (rad), body rates (rad/s).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Measurement {
+    /// [x, y, z] (m).
+    pub position: [f64; 3],
+    /// [vx, vy, vz] (m/s).
+    pub velocity: [f64; 3],
+    /// [φ, θ, ψ] (rad).
+    pub euler: [f64; 3],
+    /// [p, q, r] (rad/s).
+    pub body_rates: [f64; 3],
+}
+
+impl Measurement {
+    /// The measurement an ideal sensor gives of a plant state.
+    pub fn from_state(s: &State) -> Self {
+        let [x, y, z, vx, vy, vz, phi, theta, psi, p, q, r] = *s;
+        Self {
+            position: [x, y, z],
+            velocity: [vx, vy, vz],
+            euler: [phi, theta, psi],
+            body_rates: [p, q, r],
+        }
+    }
+
+    /// True if every component is finite.
+    pub fn is_finite(&self) -> bool {
+        self.position
+            .iter()
+            .chain(&self.velocity)
+            .chain(&self.euler)
+            .chain(&self.body_rates)
+            .all(|v| v.is_finite())
+    }
+
+    /// Euler-angle rates [φ̇, θ̇, ψ̇] from the body rates (inverse of eq. 9).
+    pub fn euler_rates(&self) -> [f64; 3] {
+        let [phi, theta, _] = self.euler;
+        let e = euler_rates(phi, theta, self.body_rates.into());
+        [e.x, e.y, e.z]
+    }
+}
