@@ -106,6 +106,16 @@ def test_committed_tuning_is_consistent():
     assert dict(sc.controller_params) == pytest.approx(tg["pid"]["params"])
 
 
+def test_the_outer_pole_rule_is_the_cores():
+    # tuning's outer-loop rule is the core's: at the default pole (1.5 rad/s) it gives both
+    # controllers' default outer gains, bit for bit; another vehicle's g enters it.
+    for d in (quadarc.arc_defaults(), quadarc.pid_defaults()):
+        assert arc_outer_params(1.5) == {k: d[k] for k in ("kp", "ki", "kd")}
+    light = quadarc.Vehicle.qball2().replace(g=1.62)
+    d = quadarc.arc_defaults(light)
+    assert quadarc._core.outer_triple_pole(1.5, light) == {k: d[k] for k in ("kp", "ki", "kd")}
+
+
 def test_scenario_file_from_scratch(tmp_path):
     f = tmp_path / "hop.toml"
     f.write_text('''

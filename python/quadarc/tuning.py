@@ -15,7 +15,8 @@ by the same procedure on the nominal vehicle without payload:
   must not make the cost jump); the bounds enter as the penalty 10·max(0, rate/bound − 1) +
   10·max(0, saturation_time − 0.05 s); a diverged flight costs 1000;
 - parametrisation by pole locations, in log space: the outer loop by its triple pole λ_xy
-  (kp = 3λ²/g, ki = λ³/g, kd = 3λ/g); the PID's altitude loop by its triple pole λ_z
+  (kp = 3λ²/g, ki = λ³/g, kd = 3λ/g, the core's rule for its defaults, from
+  ``quadarc._core.outer_triple_pole``); the PID's altitude loop by its triple pole λ_z
   (kpz = 3λ², kiz = λ³, kdz = 3λ) and its attitude loop by ω_a (kpa = ω², kda = 2ω, kia = 0.2ω²);
 - optimiser: Nelder–Mead (scipy) from the defaults, at most 40 flights per free parameter.
 
@@ -39,12 +40,10 @@ from quadarc.simulate import simulate
 
 __all__ = ["arc_outer_params", "pid_params", "tune", "tuned_gains"]
 
-G = 9.81
-
 
 def arc_outer_params(lam_xy: float) -> dict[str, float]:
-    """ARC's outer loop from its triple pole."""
-    return {"kp": 3 * lam_xy**2 / G, "ki": lam_xy**3 / G, "kd": 3 * lam_xy / G}
+    """ARC's outer loop from its triple pole, on the nominal vehicle (the core's formula)."""
+    return _core.outer_triple_pole(lam_xy)
 
 
 def pid_params(lam_z: float, omega_a: float, lam_xy: float) -> dict[str, float]:
@@ -61,9 +60,9 @@ def pid_params(lam_z: float, omega_a: float, lam_xy: float) -> dict[str, float]:
 
 
 def _defaults() -> dict[str, list[float]]:
-    # The defaults in pole form: λ_xy from the outer loop's kd, λ_z from kdz, ω_a from kda.
+    # The defaults in pole form: λ_xy from the outer loop's kd = 3λ/g, λ_z from kdz, ω_a from kda.
     arc, pid = _core.arc_defaults(), _core.pid_defaults()
-    lam_xy = float(arc["kd"]) * G / 3
+    lam_xy = float(arc["kd"]) * _core.Vehicle.qball2().g / 3
     return {"arc": [lam_xy], "pid": [float(pid["kdz"]) / 3, float(pid["kda"]) / 2, lam_xy]}
 
 

@@ -6,6 +6,7 @@
 
 mod arrays;
 mod control;
+mod design;
 mod errors;
 mod flight;
 mod plant;
@@ -25,6 +26,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<control::PyArcController>()?;
     m.add_function(wrap_pyfunction!(control::arc_defaults, m)?)?;
     m.add_function(wrap_pyfunction!(control::pid_defaults, m)?)?;
+    m.add_function(wrap_pyfunction!(design::outer_triple_pole, m)?)?;
     m.add_function(wrap_pyfunction!(flight::fly, m)?)?;
     m.add_function(wrap_pyfunction!(sweep::sweep, m)?)?;
     m.add_function(wrap_pyfunction!(flight::sensing_defaults, m)?)?;
