@@ -14,14 +14,11 @@ checked there, with the same kind of message.
 from __future__ import annotations
 
 import dataclasses
-import math
-import numbers
 from dataclasses import dataclass, field
-from typing import Any, Mapping, Sequence, Union
+from typing import Any, Mapping, Union
 
-import numpy as np
-
-from quadarc._core import ParameterError, ShapeError, Vehicle
+from quadarc._checks import flag, integer, items, noise_seed, positive, real, table, vector
+from quadarc._core import ParameterError, Vehicle
 
 __all__ = [
     "AltitudeAbove",
@@ -50,7 +47,7 @@ class Step:
     to: float
 
     def _spec(self, where: str = "step") -> tuple[str, float, float, float]:
-        return ("step", _real(self.at, f"{where}.at"), _real(self.to, f"{where}.to"), 0.0)
+        return ("step", real(self.at, f"{where}.at"), real(self.to, f"{where}.to"), 0.0)
 
 
 @dataclass(frozen=True)
@@ -62,7 +59,7 @@ class Ramp:
     rate: float
 
     def _spec(self, where: str = "ramp") -> tuple[str, float, float, float]:
-        return ("ramp", _real(self.at, f"{where}.at"), _real(self.to, f"{where}.to"), _real(self.rate, f"{where}.rate"))
+        return ("ramp", real(self.at, f"{where}.at"), real(self.to, f"{where}.to"), real(self.rate, f"{where}.rate"))
 
 
 @dataclass(frozen=True)
@@ -73,11 +70,11 @@ class Channel:
     changes: tuple[Union[Step, Ramp], ...] = ()
 
     def _spec(self, where: str = "channel") -> tuple[float, list[tuple[str, float, float, float]]]:
-        changes = _items(self.changes, f"{where}.changes")
+        changes = items(self.changes, f"{where}.changes")
         for i, c in enumerate(changes):
             if not isinstance(c, (Step, Ramp)):
                 raise TypeError(f"{where}.changes[{i}] must be a Step or a Ramp, got {type(c).__name__}")
-        return (_real(self.initial, f"{where}.initial"), [c._spec(f"{where}.changes[{i}]") for i, c in enumerate(changes)])
+        return (real(self.initial, f"{where}.initial"), [c._spec(f"{where}.changes[{i}]") for i, c in enumerate(changes)])
 
 
 # Triggers -------------------------------------------------------------------------------------
@@ -90,7 +87,7 @@ class At:
     t: float
 
     def _spec(self, where: str = "trigger") -> tuple[Any, ...]:
-        return ("time", _real(self.t, f"{where}.t"))
+        return ("time", real(self.t, f"{where}.t"))
 
 
 @dataclass(frozen=True)
@@ -100,7 +97,7 @@ class AltitudeAbove:
     z: float
 
     def _spec(self, where: str = "trigger") -> tuple[Any, ...]:
-        return ("altitude_above", _real(self.z, f"{where}.z"))
+        return ("altitude_above", real(self.z, f"{where}.z"))
 
 
 @dataclass(frozen=True)
@@ -110,7 +107,7 @@ class AltitudeBelow:
     z: float
 
     def _spec(self, where: str = "trigger") -> tuple[Any, ...]:
-        return ("altitude_below", _real(self.z, f"{where}.z"))
+        return ("altitude_below", real(self.z, f"{where}.z"))
 
 
 @dataclass(frozen=True)
@@ -120,7 +117,7 @@ class XAbove:
     x: float
 
     def _spec(self, where: str = "trigger") -> tuple[Any, ...]:
-        return ("x_above", _real(self.x, f"{where}.x"))
+        return ("x_above", real(self.x, f"{where}.x"))
 
 
 @dataclass(frozen=True)
@@ -130,7 +127,7 @@ class XBelow:
     x: float
 
     def _spec(self, where: str = "trigger") -> tuple[Any, ...]:
-        return ("x_below", _real(self.x, f"{where}.x"))
+        return ("x_below", real(self.x, f"{where}.x"))
 
 
 @dataclass(frozen=True)
@@ -142,8 +139,8 @@ class Taut:
     length: float
 
     def _spec(self, where: str = "trigger") -> tuple[Any, ...]:
-        return ("taut", _vec(self.offset, 3, f"{where}.offset"), _vec(self.anchor, 3, f"{where}.anchor"),
-                _real(self.length, f"{where}.length"))
+        return ("taut", vector(self.offset, 3, f"{where}.offset"), vector(self.anchor, 3, f"{where}.anchor"),
+                real(self.length, f"{where}.length"))
 
 
 # Actions --------------------------------------------------------------------------------------
@@ -157,7 +154,7 @@ class AttachPayload:
     offset: tuple[float, float, float] = (0.0, 0.0, 0.0)
 
     def _spec(self, where: str = "action") -> tuple[Any, ...]:
-        return ("attach", _real(self.mass, f"{where}.mass"), _vec(self.offset, 3, f"{where}.offset"))
+        return ("attach", real(self.mass, f"{where}.mass"), vector(self.offset, 3, f"{where}.offset"))
 
 
 @dataclass(frozen=True)
@@ -176,7 +173,7 @@ class Disturb:
     torque: tuple[float, float, float] = (0.0, 0.0, 0.0)
 
     def _spec(self, where: str = "action") -> tuple[Any, ...]:
-        return ("disturb", _vec(self.force, 3, f"{where}.force"), _vec(self.torque, 3, f"{where}.torque"))
+        return ("disturb", vector(self.force, 3, f"{where}.force"), vector(self.torque, 3, f"{where}.torque"))
 
 
 @dataclass(frozen=True)
@@ -186,7 +183,7 @@ class RotorEfficiency:
     efficiency: tuple[float, float, float, float]
 
     def _spec(self, where: str = "action") -> tuple[Any, ...]:
-        return ("rotor_efficiency", _vec(self.efficiency, 4, f"{where}.efficiency"))
+        return ("rotor_efficiency", vector(self.efficiency, 4, f"{where}.efficiency"))
 
 
 Trigger = Union[At, AltitudeAbove, AltitudeBelow, XAbove, XBelow, Taut]
@@ -211,7 +208,7 @@ class Event:
             raise TypeError(f"{where}.action must be one of {', '.join(a.__name__ for a in _ACTIONS)}, "
                             f"got {type(self.action).__name__}")
         return {"trigger": self.trigger._spec(f"{where}.trigger"), "action": self.action._spec(f"{where}.action"),
-                "not_before": _real(self.not_before, f"{where}.not_before")}
+                "not_before": real(self.not_before, f"{where}.not_before")}
 
 
 CONTROLLERS = ("arc", "pid")
@@ -274,12 +271,12 @@ class Scenario:
             raise TypeError(f"vehicle must be a quadarc.Vehicle, got {type(self.vehicle).__name__}")
         if not isinstance(self.controller, str) or self.controller not in CONTROLLERS:
             raise ValueError(f"controller must be one of {CONTROLLERS}, got {self.controller!r}")
-        record_every = _int(record_every, "record_every", 1, 2**63 - 1)
-        duration = _positive(self.duration, "duration")
-        dt = _positive(self.dt, "dt")
+        record_every = integer(record_every, "record_every", 1, 2**63 - 1)
+        duration = positive(self.duration, "duration")
+        dt = positive(self.dt, "dt")
         if dt > duration:
             raise ParameterError(f"dt must not exceed duration, got dt = {dt} s > duration = {duration} s")
-        events = _items(self.events, "events")
+        events = items(self.events, "events")
         for i, ev in enumerate(events):
             if not isinstance(ev, Event):
                 raise TypeError(f"events[{i}] must be a quadarc.Event, got {type(ev).__name__}")
@@ -299,91 +296,17 @@ class Scenario:
             "vehicle": self.vehicle,
             "dt": dt,
             "duration": duration,
-            "substeps": _int(self.substeps, "substeps", 1, 2**32 - 1),
-            "ground": _flag(self.ground, "ground"),
-            "initial_state": _vec(self.initial_state, 12, "initial_state"),
-            "filter_bandwidth": _real(self.filter_bandwidth, "filter_bandwidth"),
+            "substeps": integer(self.substeps, "substeps", 1, 2**32 - 1),
+            "ground": flag(self.ground, "ground"),
+            "initial_state": vector(self.initial_state, 12, "initial_state"),
+            "filter_bandwidth": real(self.filter_bandwidth, "filter_bandwidth"),
             "setpoints": channels,
             "events": event_specs,
-            "controller": {"kind": self.controller, "params": _table(self.controller_params, "controller_params")},
-            "metrics": {"z_band": _real(self.z_band, "z_band"), "theta_band": _real(self.theta_band, "theta_band")},
+            "controller": {"kind": self.controller, "params": table(self.controller_params, "controller_params")},
+            "metrics": {"z_band": real(self.z_band, "z_band"), "theta_band": real(self.theta_band, "theta_band")},
             "record_every": record_every,
-            "sensing": None if self.sensing is None else _table(self.sensing, "sensing"),
-            "rotor_lag": None if self.rotor_lag is None else _table(self.rotor_lag, "rotor_lag"),
-            "wind": None if self.wind is None else _table(self.wind, "wind"),
-            "seed": _seed(self.seed),
+            "sensing": None if self.sensing is None else table(self.sensing, "sensing"),
+            "rotor_lag": None if self.rotor_lag is None else table(self.rotor_lag, "rotor_lag"),
+            "wind": None if self.wind is None else table(self.wind, "wind"),
+            "seed": noise_seed(self.seed),
         }
-
-
-# Checks of the fields, each naming the field ------------------------------------------------
-
-
-def _is_bool(v: Any) -> bool:
-    return isinstance(v, (bool, np.bool_))
-
-
-def _real(v: Any, name: str) -> float:
-    """A real number (int or float, numpy's included; not bool) as a float."""
-    if _is_bool(v) or not isinstance(v, numbers.Real):
-        raise TypeError(f"{name} must be a number, got {type(v).__name__}")
-    try:
-        return float(v)
-    except OverflowError:
-        raise ParameterError(f"{name} must be a finite number, got an integer too large for a float") from None
-
-
-def _positive(v: Any, name: str) -> float:
-    x = _real(v, name)
-    if not (math.isfinite(x) and x > 0):
-        raise ParameterError(f"{name} must be finite and > 0, got {x}")
-    return x
-
-
-def _int(v: Any, name: str, lo: int, hi: int) -> int:
-    if _is_bool(v) or not isinstance(v, numbers.Integral):
-        raise TypeError(f"{name} must be an integer, got {type(v).__name__}")
-    if not lo <= int(v) <= hi:
-        raise ParameterError(f"{name} must be an integer in [{lo}, {hi}], got {v!r}")
-    return int(v)
-
-
-def _flag(v: Any, name: str) -> bool:
-    if not _is_bool(v):
-        raise TypeError(f"{name} must be a bool, got {type(v).__name__}")
-    return bool(v)
-
-
-def _items(v: Any, name: str) -> Sequence[Any]:
-    """A tuple or list (not a str, a dict or a lone object)."""
-    if not isinstance(v, (tuple, list)):
-        raise TypeError(f"{name} must be a tuple or a list, got {type(v).__name__}")
-    return v
-
-
-def _vec(v: Any, n: int, name: str) -> list[float]:
-    """n real numbers from a sequence or a 1-d array."""
-    if isinstance(v, np.ndarray):
-        if v.ndim != 1:
-            raise ShapeError(f"{name} must have {n} elements, got an array of shape {v.shape}")
-        v = list(v)
-    if isinstance(v, (str, bytes, Mapping)) or not isinstance(v, Sequence):
-        raise TypeError(f"{name} must be a sequence of {n} numbers, got {type(v).__name__}")
-    if len(v) != n:
-        raise ShapeError(f"{name} must have {n} elements, got {len(v)}")
-    return [_real(x, f"{name}[{i}]") for i, x in enumerate(v)]
-
-
-def _table(v: Any, name: str) -> dict[str, Any]:
-    """A mapping with str keys, as a dict (its values are checked by the core, by name)."""
-    if not isinstance(v, Mapping):
-        raise TypeError(f"{name} must be a dict, got {type(v).__name__}")
-    for k in v:
-        if not isinstance(k, str):
-            raise TypeError(f"{name} keys must be strings, got {k!r}")
-    return dict(v)
-
-
-def _seed(seed: Any) -> int:
-    if _is_bool(seed) or not isinstance(seed, numbers.Integral) or not (0 <= int(seed) < 2**64):
-        raise ValueError(f"seed must be an integer in [0, 2**64), got {seed!r}")
-    return int(seed)

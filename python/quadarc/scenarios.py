@@ -5,6 +5,7 @@ from __future__ import annotations
 import inspect
 from typing import Any, Callable
 
+from quadarc._checks import real, vector
 from quadarc.scenario import (
     At,
     AttachPayload,
@@ -97,13 +98,11 @@ def paper_experiment(
                "x_move": x_move, "ramp_rate": ramp_rate, "t_climb": t_climb, "t_out": t_out, "t_back": t_back,
                "t_land": t_land, "duration": duration}
     for name, val in numbers.items():
-        _real(name, val)
-    if not isinstance(attach_offset, (tuple, list)) or len(attach_offset) != 3:
-        raise ValueError(f"attach_offset must be 3 numbers (m, body frame), got {attach_offset!r}")
+        real(val, name)
+    ax, ay, az = vector(attach_offset, 3, "attach_offset")
     for name, val in (("sensing", sensing), ("rotor_lag", rotor_lag)):
         if val is not None and not isinstance(val, dict):
             raise TypeError(f"{name} must be a dict of overrides or None, got {type(val).__name__}")
-    ax, ay, az = (_real("attach_offset", v) for v in attach_offset)
     anchor = (ax, ay, -float(floor_depth))
     carried_at = (ax, ay, az - float(wire_length))
     release_x = x_move / 2.0
@@ -156,12 +155,6 @@ _BUILDERS: dict[str, Callable[..., Scenario]] = {
 def names() -> list[str]:
     """Names of the built-in scenarios."""
     return sorted(_BUILDERS)
-
-
-def _real(name: str, v: Any) -> float:
-    if isinstance(v, bool) or not isinstance(v, (int, float)):
-        raise TypeError(f"{name} must be a number, got {type(v).__name__}")
-    return float(v)
 
 
 def builder(name: str) -> Callable[..., Scenario]:
