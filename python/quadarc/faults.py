@@ -11,6 +11,7 @@ from __future__ import annotations
 
 from typing import Any, Callable
 
+from quadarc._tuned import tuned_gains
 from quadarc.report import markdown_table
 from quadarc.result import FlightResult
 from quadarc.scenario import At, Channel, Event, Ramp, RotorEfficiency, Scenario, Step
@@ -25,8 +26,6 @@ MAX_TILT = 0.5
 
 def base_flight(controller: str = "arc", seed: int = 0, **changes: Any) -> Scenario:
     """Climb, move, return, land; QBall2-like sensing; tuned gains."""
-    from quadarc.tuning import tuned_gains
-
     sc = Scenario(
         name=f"fault-base-{controller}",
         description="climb 1 m, +1 m in x and back, land; QBall2-like sensing",

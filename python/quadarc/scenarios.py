@@ -6,6 +6,7 @@ import inspect
 from typing import Any, Callable
 
 from quadarc._checks import real, vector
+from quadarc._tuned import tuned_gains
 from quadarc.scenario import (
     At,
     AttachPayload,
@@ -108,8 +109,6 @@ def paper_experiment(
     release_x = x_move / 2.0
     ctrl: dict[str, Any] = {}
     if tuned:
-        from quadarc.tuning import tuned_gains
-
         ctrl.update(tuned_gains()[controller]["params"])
     ctrl.update(params)
     return Scenario(

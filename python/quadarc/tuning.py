@@ -27,14 +27,13 @@ python/quadarc/data/tuned_gains.json, which ``paper_experiment`` uses.
 from __future__ import annotations
 
 import json
-import math
-from importlib import resources
 from pathlib import Path
 from typing import Any, Callable, Mapping
 
 import numpy as np
 
 from quadarc import _core
+from quadarc._tuned import tuned_gains
 from quadarc.scenarios import paper_experiment
 from quadarc.simulate import simulate
 
@@ -134,13 +133,3 @@ def write(result: Mapping[str, Any], path: str | Path) -> Path:
     p.parent.mkdir(parents=True, exist_ok=True)
     p.write_text(json.dumps(result, indent=2, sort_keys=True) + "\n")
     return p
-
-
-def tuned_gains() -> dict[str, Any]:
-    """The committed tuning result (python/quadarc/data/tuned_gains.json)."""
-    text = resources.files("quadarc").joinpath("data/tuned_gains.json").read_text()
-    data = json.loads(text)
-    for k in ("arc", "pid"):
-        if not all(math.isfinite(v) for v in data[k]["params"].values()):
-            raise ValueError(f"tuned_gains.json: non-finite {k} gains")
-    return data
