@@ -22,12 +22,9 @@ from quadarc._core import (
     to_paper_state,
 )
 
-#: Names of the plant state components, in order.
-STATE_NAMES = ("x", "y", "z", "vx", "vy", "vz", "phi", "theta", "psi", "p", "q", "r")
-
-from quadarc import scenarios  # noqa: E402
-from quadarc.result import FlightResult  # noqa: E402
-from quadarc.scenario import (  # noqa: E402
+from quadarc import scenarios
+from quadarc.result import STATE_NAMES, FlightResult
+from quadarc.scenario import (
     AltitudeAbove,
     AltitudeBelow,
     At,
@@ -44,8 +41,8 @@ from quadarc.scenario import (  # noqa: E402
     XAbove,
     XBelow,
 )
-from quadarc.simulate import simulate  # noqa: E402
-from quadarc.sweep import SweepResult, sweep  # noqa: E402
+from quadarc.simulate import simulate
+from quadarc.sweep import SweepResult, sweep
 
 __all__ = [
     "STATE_NAMES",

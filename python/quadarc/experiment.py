@@ -10,7 +10,7 @@ from pathlib import Path
 from typing import Any, Callable
 
 from quadarc import plotting, scenarios
-from quadarc.report import EXPERIMENT_COLUMNS, _ev, markdown_table, to_markdown, write_tables
+from quadarc.report import EXPERIMENT_COLUMNS, event_metric, markdown_table, to_markdown, write_tables
 from quadarc.result import FlightResult
 from quadarc.scenario import Scenario
 from quadarc.simulate import simulate
@@ -96,11 +96,11 @@ def reproduce(out: Path, progress: Progress | None = None, seed: int = 0) -> Rep
 
     # Sensitivity of the ranking to the PID's altitude stiffness.
     arc = ex["ARC"].metrics
-    arc_d = {"lift": _ev(arc, 0, "max_drop"), "release": _ev(arc, 1, "max_rise")}
+    arc_d = {"lift": event_metric(arc, 0, "max_drop"), "release": event_metric(arc, 1, "max_rise")}
     lam_z = tuned_gains()["pid"]["poles"][0]
     rows, pid_d = [], {"lift": [], "release": []}
     for f, r in zip(SENSITIVITY_FACTORS, sens.values()):
-        lift, rel = _ev(r.metrics, 0, "max_drop"), _ev(r.metrics, 1, "max_rise")
+        lift, rel = event_metric(r.metrics, 0, "max_drop"), event_metric(r.metrics, 1, "max_rise")
         pid_d["lift"].append(lift)
         pid_d["release"].append(rel)
         lost = r.metrics["max_tilt"] > LOST_CONTROL_TILT

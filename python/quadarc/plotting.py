@@ -1,17 +1,38 @@
 """Figures with matplotlib, imported only when a plot is asked for (kept apart from the
-numerics so that ``import quadarc`` never needs matplotlib)."""
+numerics so that ``import quadarc`` never needs matplotlib).
+
+The figures read a flight through the ``Flight`` protocol (what quadarc.FlightResult offers),
+so this module imports nothing of the package and quadarc.result can import it."""
 
 from __future__ import annotations
 
 from pathlib import Path
-from typing import TYPE_CHECKING, Any, Mapping
+from typing import Any, Mapping, Protocol
 
 import numpy as np
 
-if TYPE_CHECKING:  # pragma: no cover
-    from quadarc.result import FlightResult
+__all__ = ["Flight", "plot_result", "paper_figure_altitude", "paper_figure_theta"]
 
-__all__ = ["plot_result", "paper_figure_altitude", "paper_figure_theta"]
+
+class Flight(Protocol):
+    """One flight's logs and metrics as the figures read them (quadarc.FlightResult)."""
+
+    metrics: dict[str, Any]
+    info: dict[str, Any]
+
+    @property
+    def t(self) -> np.ndarray: ...
+
+    @property
+    def w(self) -> np.ndarray: ...
+
+    @property
+    def theta_hat(self) -> np.ndarray: ...
+
+    @property
+    def theta_true(self) -> np.ndarray: ...
+
+    def series(self, name: str) -> np.ndarray: ...
 
 
 def _plt() -> Any:
@@ -25,16 +46,16 @@ def _plt() -> Any:
     return plt
 
 
-def _event_times(r: "FlightResult") -> list[float]:
+def _event_times(r: Flight) -> list[float]:
     return [e["time"] for e in r.metrics.get("events", [])]
 
 
-def _mark_events(ax: Any, r: "FlightResult") -> None:
+def _mark_events(ax: Any, r: Flight) -> None:
     for t in _event_times(r):
         ax.axvline(t, color="0.6", lw=0.8, ls=":", zorder=0)
 
 
-def plot_result(r: "FlightResult", kind: str = "altitude", ax: Any = None) -> Any:
+def plot_result(r: Flight, kind: str = "altitude", ax: Any = None) -> Any:
     """One quick figure of one flight."""
     plt = _plt()
     kinds = ("altitude", "theta", "x", "overview")
@@ -74,7 +95,7 @@ def plot_result(r: "FlightResult", kind: str = "altitude", ax: Any = None) -> An
     return fig
 
 
-def paper_figure_altitude(results: Mapping[str, "FlightResult"], path: Path, title: str) -> Path:
+def paper_figure_altitude(results: Mapping[str, Flight], path: Path, title: str) -> Path:
     """Fig. 4 of the paper: z and its reference, with a close-up of the payload event."""
     plt = _plt()
     fig, (ax, zoom) = plt.subplots(1, 2, figsize=(11, 4), gridspec_kw={"width_ratios": [2, 1]})
@@ -102,7 +123,7 @@ def paper_figure_altitude(results: Mapping[str, "FlightResult"], path: Path, tit
     return path
 
 
-def paper_figure_theta(results: Mapping[str, "FlightResult"], path: Path, title: str) -> Path:
+def paper_figure_theta(results: Mapping[str, Flight], path: Path, title: str) -> Path:
     """Fig. 5 of the paper: the estimate θ̂1 against the true cT/M."""
     plt = _plt()
     fig, ax = plt.subplots(figsize=(8, 4))
@@ -122,7 +143,7 @@ def paper_figure_theta(results: Mapping[str, "FlightResult"], path: Path, title:
     return path
 
 
-def experiment_figure(results: Mapping[str, "FlightResult"], channel: str, path: Path, title: str) -> Path:
+def experiment_figure(results: Mapping[str, Flight], channel: str, path: Path, title: str) -> Path:
     """Figs 6 and 8 of the paper: z or x of several controllers on one flight, with the filtered
     reference; lift-off and release marked."""
     plt = _plt()

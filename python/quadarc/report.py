@@ -9,19 +9,21 @@ import math
 from pathlib import Path
 from typing import Any, Mapping, Sequence
 
-from quadarc.result import FlightResult, _to_json
+from quadarc._json import to_json
+from quadarc.result import FlightResult
 
-__all__ = ["COLUMNS", "EXPERIMENT_COLUMNS", "markdown_table", "metrics_rows", "to_markdown", "to_csv", "write_tables"]
+__all__ = ["COLUMNS", "EXPERIMENT_COLUMNS", "event_metric", "markdown_table", "metrics_rows", "to_markdown", "to_csv",
+           "write_tables"]
 
 #: Columns of the paper-simulation table: (title, function of the metrics dict); times are
 #: seconds after the (first) event.
 COLUMNS: Sequence[tuple[str, Any]] = (
-    ("max dip after event (m)", lambda m: _ev(m, 0, "max_drop")),
-    ("dip at (s after)", lambda m: _ev(m, 0, "t_max_drop")),
-    ("max rise after event (m)", lambda m: _ev(m, 0, "max_rise")),
-    ("recovery to ±2 cm (s)", lambda m: _ev(m, 0, "recovery_time")),
-    ("θ̂1 within 2 % (s)", lambda m: _ev(m, 0, "theta1_settle_time")),
-    ("z error at end of window (m)", lambda m: _ev(m, 0, "z_error_end")),
+    ("max dip after event (m)", lambda m: event_metric(m, 0, "max_drop")),
+    ("dip at (s after)", lambda m: event_metric(m, 0, "t_max_drop")),
+    ("max rise after event (m)", lambda m: event_metric(m, 0, "max_rise")),
+    ("recovery to ±2 cm (s)", lambda m: event_metric(m, 0, "recovery_time")),
+    ("θ̂1 within 2 % (s)", lambda m: event_metric(m, 0, "theta1_settle_time")),
+    ("z error at end of window (m)", lambda m: event_metric(m, 0, "z_error_end")),
     ("max |z−z_d| before event (m)", lambda m: m["max_abs_z_error_before_events"]),
     ("RMS z error (m)", lambda m: m["rms_error"]["z"]),
     ("RMS x error (m)", lambda m: m["rms_error"]["x"]),
@@ -32,11 +34,11 @@ COLUMNS: Sequence[tuple[str, Any]] = (
 
 #: Columns of the experiment table: event 0 is the lift-off, event 1 the release.
 EXPERIMENT_COLUMNS: Sequence[tuple[str, Any]] = (
-    ("largest z drop at lift-off (m)", lambda m: _ev(m, 0, "max_drop")),
-    ("largest upward drift at release (m)", lambda m: _ev(m, 1, "max_rise")),
-    ("lift-off recovery to ±2 cm (s)", lambda m: _ev(m, 0, "recovery_time")),
-    ("release recovery to ±2 cm (s)", lambda m: _ev(m, 1, "recovery_time")),
-    ("largest xy drift after lift-off (m)", lambda m: _ev(m, 0, "max_xy_drift")),
+    ("largest z drop at lift-off (m)", lambda m: event_metric(m, 0, "max_drop")),
+    ("largest upward drift at release (m)", lambda m: event_metric(m, 1, "max_rise")),
+    ("lift-off recovery to ±2 cm (s)", lambda m: event_metric(m, 0, "recovery_time")),
+    ("release recovery to ±2 cm (s)", lambda m: event_metric(m, 1, "recovery_time")),
+    ("largest xy drift after lift-off (m)", lambda m: event_metric(m, 0, "max_xy_drift")),
     ("x overshoot (m)", lambda m: m["overshoot"]["x"]),
     ("x steady-state error (m)", lambda m: m["steady_error"]["x"]),
     ("RMS x error (m)", lambda m: m["rms_error"]["x"]),
@@ -48,7 +50,8 @@ EXPERIMENT_COLUMNS: Sequence[tuple[str, Any]] = (
 )
 
 
-def _ev(m: Mapping[str, Any], i: int, key: str) -> float:
+def event_metric(m: Mapping[str, Any], i: int, key: str) -> float:
+    """Metric ``key`` of the flight's ``i``-th event (metrics dict ``m``), NaN without one."""
     evs = m.get("events", [])
     return evs[i][key] if i < len(evs) else math.nan
 
@@ -100,5 +103,5 @@ def write_tables(results: Mapping[str, FlightResult], stem: Path, columns: Colum
     md, cs, js = stem.with_suffix(".md"), stem.with_suffix(".csv"), stem.with_suffix(".json")
     md.write_text(to_markdown(results, columns))
     cs.write_text(to_csv(results, columns))
-    js.write_text(json.dumps({k: _to_json(r.metrics) for k, r in results.items()}, indent=2, sort_keys=True))
+    js.write_text(json.dumps({k: to_json(r.metrics) for k, r in results.items()}, indent=2, sort_keys=True))
     return [md, cs, js]

@@ -4,7 +4,6 @@ the Rust core computed during the flight. ``to_pandas()``, ``plot()``, ``save()`
 from __future__ import annotations
 
 import json
-import math
 import os
 import zipfile
 from pathlib import Path
@@ -12,9 +11,13 @@ from typing import Any, Mapping
 
 import numpy as np
 
-from quadarc import STATE_NAMES
+from quadarc import plotting
+from quadarc._json import from_json, to_json
 
-__all__ = ["FlightResult"]
+__all__ = ["STATE_NAMES", "FlightResult"]
+
+#: Names of the plant state components, in order.
+STATE_NAMES = ("x", "y", "z", "vx", "vy", "vz", "phi", "theta", "psi", "p", "q", "r")
 
 #: Log arrays and what they hold (shape after the time axis).
 LOG_FIELDS = {
@@ -33,26 +36,6 @@ LOG_FIELDS = {
     "measurement": "what the controller saw (12,), plant layout (the state itself with ideal sensing)",
     "w_applied": "mean rotor speeds the plant received (4,) (= w without rotor lag)",
 }
-
-
-def _to_json(v: Any) -> Any:
-    if isinstance(v, float) and not math.isfinite(v):
-        return "inf" if v > 0 else ("-inf" if v < 0 else "nan")
-    if isinstance(v, dict):
-        return {k: _to_json(x) for k, x in v.items()}
-    if isinstance(v, list):
-        return [_to_json(x) for x in v]
-    return v
-
-
-def _from_json(v: Any) -> Any:
-    if v in ("inf", "-inf", "nan"):
-        return float(v)
-    if isinstance(v, dict):
-        return {k: _from_json(x) for k, x in v.items()}
-    if isinstance(v, list):
-        return [_from_json(x) for x in v]
-    return v
 
 
 class FlightResult:
@@ -143,8 +126,6 @@ class FlightResult:
     def plot(self, kind: str = "altitude", ax: Any = None) -> Any:
         """Plot with matplotlib (imported only now): ``kind`` is "altitude", "theta", "x" or
         "overview". Returns the figure."""
-        from quadarc import plotting
-
         if not isinstance(kind, str):
             raise TypeError(f"kind must be a str, got {type(kind).__name__}")
         if ax is not None and not (hasattr(ax, "plot") and hasattr(ax, "figure")):
@@ -156,7 +137,7 @@ class FlightResult:
     def save(self, path: str | Path) -> Path:
         """Write ``path`` (.npz with the logs) and ``path`` with .json (metrics and info)."""
         p = _path(path)
-        meta = {"name": self.name, "metrics": _to_json(self.metrics), "info": _to_json(self.info)}
+        meta = {"name": self.name, "metrics": to_json(self.metrics), "info": to_json(self.info)}
         try:
             text = json.dumps(meta, indent=2, sort_keys=True)
         except (TypeError, ValueError) as e:
@@ -188,7 +169,7 @@ class FlightResult:
                     log = {k: f[k] for k in f.files}
             except (ValueError, OSError, zipfile.BadZipFile, EOFError) as e:
                 raise ValueError(f"{npz}: not a saved FlightResult log: {e}") from None
-        return cls(meta["name"], _from_json(meta["metrics"]), log, _from_json(meta.get("info", {})))
+        return cls(meta["name"], from_json(meta["metrics"]), log, from_json(meta.get("info", {})))
 
     def __repr__(self) -> str:
         n = 0 if self.log is None else len(self.log.get("t", ()))
