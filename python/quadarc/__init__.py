@@ -6,6 +6,8 @@ Z-X-Y Euler angles, body rates). Rotor commands ``w`` are normalised rotor speed
 [0, 1]. See docs/derivation.md for the model.
 """
 
+import sys
+
 from quadarc._core import (
     ArcController,
     ParameterError,
@@ -22,7 +24,13 @@ from quadarc._core import (
     to_paper_state,
 )
 
-from quadarc import scenarios
+from quadarc import catalog
+
+# The built-in scenarios' public spelling is quadarc.scenarios (README, users' code): the module
+# quadarc.catalog, as an attribute and importable by that name too.
+scenarios = catalog
+sys.modules.setdefault(f"{__name__}.scenarios", catalog)
+
 from quadarc.result import STATE_NAMES, FlightResult
 from quadarc.scenario import (
     AltitudeAbove,

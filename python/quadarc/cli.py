@@ -16,7 +16,7 @@ import time
 from pathlib import Path
 from typing import Any, Sequence
 
-from quadarc import scenarios
+from quadarc import catalog
 from quadarc.report import COLUMNS, EXPERIMENT_COLUMNS, to_markdown, write_tables
 from quadarc.scenario import Scenario
 from quadarc.scenario_file import load_scenario
@@ -58,10 +58,10 @@ def _scenario_for_run(args: argparse.Namespace) -> Scenario:
         kwargs: dict[str, Any] = {}
         if args.payload is not None:
             kwargs["payload"] = args.payload
-        builder_takes_controller = "controller" in inspect.signature(scenarios.builder(name)).parameters
+        builder_takes_controller = "controller" in inspect.signature(catalog.builder(name)).parameters
         if args.controller is not None and builder_takes_controller:
             kwargs["controller"] = args.controller
-        sc = scenarios.get(name, **kwargs)
+        sc = catalog.get(name, **kwargs)
         if args.controller is not None and not builder_takes_controller and args.controller != sc.controller:
             sc = sc.replace(controller=args.controller, controller_params={})
     if args.seed is not None:
@@ -120,8 +120,8 @@ def cmd_faults(args: argparse.Namespace) -> int:
 
 
 def cmd_list(args: argparse.Namespace) -> int:
-    for n in scenarios.names():
-        print(f"{n:36} {scenarios.get(n).description}")
+    for n in catalog.names():
+        print(f"{n:36} {catalog.get(n).description}")
     return 0
 
 

@@ -9,7 +9,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Callable
 
-from quadarc import plotting, scenarios
+from quadarc import catalog, plotting
 from quadarc.report import EXPERIMENT_COLUMNS, event_metric, markdown_table, to_markdown, write_tables
 from quadarc.result import FlightResult
 from quadarc.scenario import Scenario
@@ -53,12 +53,12 @@ def _pid_with_altitude_factor(factor: float) -> dict[str, float]:
 def reproduce(out: Path, progress: Progress | None = None, seed: int = 0) -> Reproduction:
     out.mkdir(parents=True, exist_ok=True)
     rep = Reproduction()
-    exp = scenarios.paper_experiment
+    exp = catalog.paper_experiment
     groups: dict[str, dict[str, Scenario]] = {
         "sim": {
-            "ARC (Table I)": scenarios.get("paper-simulation"),
-            "ARC, adaptation off (Γ = 0)": scenarios.get("paper-simulation-no-adaptation"),
-            "PID (altitude poles at −2)": scenarios.get("paper-simulation").replace(controller="pid", name="paper-simulation-pid"),
+            "ARC (Table I)": catalog.get("paper-simulation"),
+            "ARC, adaptation off (Γ = 0)": catalog.get("paper-simulation-no-adaptation"),
+            "PID (altitude poles at −2)": catalog.get("paper-simulation").replace(controller="pid", name="paper-simulation-pid"),
         },
         "exp": {"ARC": exp(controller="arc", seed=seed), "PID": exp(controller="pid", seed=seed)},
         "untuned": {

@@ -15,7 +15,7 @@ from quadarc._tuned import tuned_gains
 from quadarc.report import markdown_table
 from quadarc.result import FlightResult
 from quadarc.scenario import At, Channel, Event, Ramp, RotorEfficiency, Scenario, Step
-from quadarc.scenarios import paper_experiment
+from quadarc.catalog import paper_experiment
 from quadarc.simulate import simulate
 
 __all__ = ["FAULTS", "base_flight", "fault_flight", "fault_table", "survived"]

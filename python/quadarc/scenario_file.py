@@ -47,8 +47,8 @@ import tomllib
 from pathlib import Path
 from typing import Any, Mapping
 
+from quadarc import catalog
 from quadarc._core import Vehicle
-from quadarc import scenarios
 from quadarc.scenario import (
     AltitudeAbove,
     AltitudeBelow,
@@ -202,11 +202,11 @@ def scenario_from_dict(d: Mapping[str, Any]) -> Scenario:
             raise ScenarioFileError(f"base must be the name of a built-in scenario, got {_kind(base)}")
         base_args = _table(d.get("base_args", {}), "base_args")
         try:
-            scenarios.builder(base)
+            catalog.builder(base)
         except ValueError as e:
             raise ScenarioFileError(f"base: {e}") from None
         try:
-            sc = scenarios.get(base, **base_args)
+            sc = catalog.get(base, **base_args)
         except (TypeError, ValueError, KeyError) as e:
             raise ScenarioFileError(f"base_args do not fit the scenario {base!r}: {type(e).__name__}: {e}") from None
     else:

@@ -27,7 +27,7 @@ from typing import Any, Callable, Iterable, Iterator, Mapping, Sequence, Union
 
 import numpy as np
 
-from quadarc import _core
+from quadarc import _core, catalog
 from quadarc.result import FlightResult
 from quadarc.scenario import Scenario
 
@@ -50,15 +50,9 @@ def _scenario_fields() -> set[str]:
     return {f.name for f in dataclasses.fields(Scenario)}
 
 
-def _builder(name: str) -> Callable[..., Scenario]:
-    from quadarc import scenarios
-
-    return scenarios.builder(name)
-
-
 def _builder_params(name: str) -> tuple[set[str], bool]:
     """Named keyword arguments of a built-in scenario's builder, and whether it takes **kwargs."""
-    fn = _builder(name)
+    fn = catalog.builder(name)
     named: set[str] = set()
     var_kw = False
     for p in inspect.signature(fn).parameters.values():
@@ -100,7 +94,7 @@ class _Grid:
                     f"unknown grid key {k!r}: not a builder argument of the base scenario, a controller "
                     f"parameter or a Scenario field; accepted: {', '.join(accepted)}"
                 )
-        self._build = _builder(base) if isinstance(base, str) else None
+        self._build = catalog.builder(base) if isinstance(base, str) else None
 
     def scenario(self, point: Mapping[str, Any]) -> Scenario:
         if self._build is not None:

@@ -34,7 +34,7 @@ import numpy as np
 
 from quadarc import _core
 from quadarc._tuned import tuned_gains
-from quadarc.scenarios import paper_experiment
+from quadarc.catalog import paper_experiment
 from quadarc.simulate import simulate
 
 __all__ = ["arc_outer_params", "pid_params", "tune", "tuned_gains"]

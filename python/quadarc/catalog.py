@@ -1,4 +1,7 @@
-"""Ready scenarios by name. ``get(name, **overrides)`` builds one; ``names()`` lists them."""
+"""The built-in scenarios by name. ``get(name, **overrides)`` builds one; ``names()`` lists them.
+
+Its public spelling is ``quadarc.scenarios`` (the same module: ``quadarc.scenarios.get(...)``,
+``from quadarc.scenarios import paper_experiment``)."""
 
 from __future__ import annotations
 
