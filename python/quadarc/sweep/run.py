@@ -1,0 +1,118 @@
+"""``sweep``: check the arguments, lay out the flights, fly them in batches here or on an
+executor, gather the table."""
+
+from __future__ import annotations
+
+import itertools
+import math
+from typing import Any, Iterable, Mapping, Sequence, Union
+
+import numpy as np
+
+from quadarc.result import FlightResult
+from quadarc.scenario import Scenario
+from quadarc.sweep.batches import run_batch, run_on
+from quadarc.sweep.columns import Columns
+from quadarc.sweep.grid import Grid, key_values, param_column
+from quadarc.sweep.progress import Progress, reporter
+from quadarc.sweep.table import SweepResult
+
+__all__ = ["BATCH", "TASK_SIZE", "sweep"]
+
+#: Flights per call into Rust in a local sweep (bounds the memory of parsed flights).
+BATCH = 1024
+#: Flights per task when an executor is given, unless ``task_size`` says otherwise.
+TASK_SIZE = 256
+
+
+def sweep(
+    base: Union[str, Scenario, Sequence[Scenario]] = "paper-simulation",
+    grid: Mapping[str, Any] | None = None,
+    *,
+    log: bool = False,
+    record_every: int = 1,
+    threads: int | None = None,
+    executor: Any = None,
+    task_size: int | None = None,
+    progress: Progress = None,
+) -> SweepResult:
+    """Fly many flights in parallel and gather their metrics in a table.
+
+    ``base`` is a built-in scenario's name, a Scenario, or a list of Scenarios (then ``grid``
+    must be None). ``grid`` maps keys to lists of values; every combination is flown (the first
+    key varies slowest). A key is, in this order of precedence, a keyword argument of the named
+    scenario's builder (``payload``, ``event_time`` for "paper-simulation"), a controller
+    parameter (``quadarc.arc_defaults()``, ``quadarc.pid_defaults()``), or a Scenario field
+    (``controller``, ``seed``, ``duration``, ...); any other key is a ValueError.
+
+    ``log=True`` keeps every flight's log, decimated by ``record_every`` (mind the memory: a
+    30 s log is about 14 MB). ``threads``: threads of the local pool (default one per core);
+    with an ``executor``, threads per task (default 1, one thread per worker). ``executor``: a
+    ``dask.distributed.Client`` or a ``concurrent.futures`` executor; each task flies
+    ``task_size`` flights (default 256). ``progress``: None (a bar on stderr for long sweeps
+    when it is a terminal), True, False, or a callable ``progress(done, total)``.
+    """
+    if not isinstance(base, (str, Scenario, list, tuple)):
+        raise TypeError(f"base must be a scenario name, a quadarc.Scenario or a list of them, got {type(base).__name__}")
+    if grid is not None and not isinstance(grid, Mapping):
+        raise TypeError(f"grid must be a dict of key -> values, got {type(grid).__name__}")
+    if executor is not None and not callable(getattr(executor, "submit", None)):
+        raise TypeError(
+            f"executor must be a dask.distributed.Client or a concurrent.futures executor, got {type(executor).__name__}"
+        )
+    if not isinstance(log, bool):
+        raise TypeError(f"log must be a bool, got {type(log).__name__}")
+    if threads is not None and (not isinstance(threads, int) or isinstance(threads, bool) or threads < 1):
+        raise ValueError(f"threads must be an integer >= 1, got {threads!r}")
+    if task_size is not None and (not isinstance(task_size, int) or isinstance(task_size, bool) or task_size < 1):
+        raise ValueError(f"task_size must be an integer >= 1, got {task_size!r}")
+
+    params: dict[str, np.ndarray]
+    if isinstance(base, (str, Scenario)):
+        grid = dict(grid or {})
+        keys = list(grid)
+        g = Grid(base, keys)
+        values = [key_values(k, grid[k]) for k in keys]
+        total = math.prod(len(v) for v in values)
+        params = {k: param_column([p[i] for p in itertools.product(*values)]) for i, k in enumerate(keys)}
+        scenarios: Iterable[Scenario] = (g.scenario(dict(zip(keys, p))) for p in itertools.product(*values))
+        names = [base if isinstance(base, str) else base.name] * total
+    else:
+        if grid:
+            raise ValueError("a grid needs a single base scenario (a name or a Scenario), not a list")
+        items = list(base)
+        for i, sc in enumerate(items):
+            if not isinstance(sc, Scenario):
+                raise TypeError(f"base[{i}] must be a quadarc.Scenario, got {type(sc).__name__}")
+        total = len(items)
+        params = {"index": np.arange(total), "name": np.array([sc.name for sc in items], dtype=str)}
+        scenarios = iter(items)
+        names = [sc.name for sc in items]
+
+    specs = (sc.to_spec(record_every=record_every) for sc in scenarios)
+    report = reporter(progress, total)
+    cols = Columns()
+    logs: list[dict[str, Any]] | None = [] if log else None
+
+    def take(out: Mapping[str, Any]) -> None:
+        cols.add(out["columns"], out["n"])
+        if logs is not None:
+            logs.extend(out["logs"])
+
+    if executor is None:
+        done = 0
+        while done < total:
+            batch = list(itertools.islice(specs, BATCH))
+            offset = done
+            cb = (lambda n: report(offset + n, total)) if report is not None else None
+            take(run_batch(batch, log, threads, cb))
+            done += len(batch)
+    else:
+        run_on(executor, specs, total, task_size or TASK_SIZE, log, threads or 1, report, take)
+    if report is not None and total == 0:
+        report(0, 0)
+
+    results = None
+    if logs is not None:
+        results = [FlightResult(n, f["metrics"], f["log"], f["info"]) for n, f in zip(names, logs)]
+    return SweepResult(params, cols.arrays(), results)

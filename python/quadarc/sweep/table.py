@@ -1,0 +1,71 @@
+"""The flights of a sweep as a table (``SweepResult``)."""
+
+from __future__ import annotations
+
+import itertools
+from typing import Any, Mapping
+
+import numpy as np
+
+from quadarc.result import FlightResult
+
+__all__ = ["SweepResult"]
+
+
+class SweepResult:
+    """The flights of a sweep in a table: one row per flight, in the order of the sweep.
+
+    ``params`` holds the swept values (one array per grid key; or ``index`` and ``name`` for a
+    list of scenarios), ``metrics`` one array per metric, flattened from the metrics dict of
+    ``quadarc.simulate`` (``rms_error_z``, ``event0_max_drop``, ...; NaN where a flight had no
+    such event). ``logs`` is a list of FlightResult when the sweep ran with ``log=True``.
+    """
+
+    def __init__(self, params: Mapping[str, np.ndarray], metrics: Mapping[str, np.ndarray], logs: list[FlightResult] | None = None):
+        self.params = dict(params)
+        self.metrics = dict(metrics)
+        self.logs = logs
+
+    def __len__(self) -> int:
+        for a in itertools.chain(self.params.values(), self.metrics.values()):
+            return len(a)
+        return 0
+
+    def _table(self) -> dict[str, np.ndarray]:
+        # A metric named like a swept parameter (``duration``: flown vs asked for) is renamed.
+        cols = dict(self.params)
+        for k, a in self.metrics.items():
+            cols[f"metric_{k}" if k in self.params else k] = a
+        return cols
+
+    @property
+    def columns(self) -> list[str]:
+        """Names of the table's columns: the parameters, then the metrics (a metric named like
+        a parameter is prefixed with ``metric_``)."""
+        return list(self._table())
+
+    def __getitem__(self, name: str) -> np.ndarray:
+        cols = self._table()
+        if name in cols:
+            return cols[name]
+        raise KeyError(f"no column {name!r}; columns: {', '.join(cols)}")
+
+    def to_numpy(self) -> np.ndarray:
+        """The table as a numpy structured array."""
+        cols = self._table()
+        dtype = [(k, a.dtype) for k, a in cols.items()]
+        out = np.empty(len(self), dtype=dtype)
+        for k, a in cols.items():
+            out[k] = a
+        return out
+
+    def to_pandas(self) -> Any:
+        """The table as a pandas DataFrame (needs pandas)."""
+        try:
+            import pandas as pd
+        except ImportError as e:  # pragma: no cover - depends on the environment
+            raise ImportError("to_pandas() needs pandas: pip install pandas") from e
+        return pd.DataFrame(self._table())
+
+    def __repr__(self) -> str:
+        return f"SweepResult(flights={len(self)}, params={list(self.params)}, metrics={len(self.metrics)})"
