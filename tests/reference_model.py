@@ -1,7 +1,7 @@
 """Independent numpy restatement of the quadarc plant, used as the test oracle.
 
-Written from the mathematics of shared/notes/arc-derivation.md §1-2 (paper eqs. 2-5, 9-12,
-with the note's corrections) and the quadarc plant contract, not from the Rust code. It is
+Written from the mathematics of docs/derivation.md §§1-3 (paper eqs. 2-5, 9-12, with the
+corrections of its §12) and the quadarc plant contract, not from the Rust code. It is
 deliberately built differently from a hand-expanded implementation: the rotation is the
 product of elementary rotations, the rotor wrench comes from the mixing matrix, the inertia
 system is solved with numpy, so that a transcription error on either side shows up.

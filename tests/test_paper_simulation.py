@@ -1,5 +1,5 @@
 """The paper's simulation (Section III-C, Figs 4-5) flown through the public API, against the
-cross-check numbers of shared/notes/arc-derivation.md §12 and closed forms."""
+cross-check numbers of docs/derivation.md §13 and closed forms."""
 
 import math
 
@@ -9,7 +9,7 @@ import pytest
 import quadarc
 from quadarc import scenarios
 
-# Cross-check numbers (arc-derivation.md §12, an independent implementation of the same laws).
+# Cross-check numbers (docs/derivation.md §13, an independent implementation of the same laws).
 DIP, RECOVERY, THETA_SETTLE = 0.1462, 2.386, 1.280
 
 
@@ -129,7 +129,7 @@ def test_save_and_load_round_trip(arc, tmp_path):
 
 
 def test_pid_baseline_matches_its_cross_check():
-    # arc-derivation.md §12: cascaded PID, altitude poles at (−2)³: dip 0.1580 m, 3.085 s.
+    # docs/derivation.md §13: cascaded PID, altitude poles at (−2)³: dip 0.1580 m, 3.085 s.
     r = quadarc.simulate(scenarios.get("paper-simulation").replace(controller="pid"), log=False)
     ev = r.metrics["events"][0]
     assert ev["max_drop"] == pytest.approx(0.1580, rel=0.01)

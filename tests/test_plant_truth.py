@@ -1,7 +1,7 @@
 """Truth tests of quadarc.Plant: against an independent integrator, closed forms, the
 linear design model of the paper, and the input-validation contract.
 
-Model: shared/notes/arc-derivation.md §1-2 (paper eqs. 2-5, 9-12); the numpy oracle is
+Model: docs/derivation.md §§1-3 (paper eqs. 2-5, 9-12); the numpy oracle is
 tests/reference_model.py. State s = [x, y, z, vx, vy, vz, phi, theta, psi, p, q, r].
 """
 

@@ -15,7 +15,7 @@ fn fnv1a_matches_the_published_test_vectors() {
 
 #[test]
 fn the_paper_flight_dips_and_recovers_like_the_cross_check() {
-    // shared/notes/arc-derivation.md §12: the payload makes ARC dip 0.1462 m.
+    // docs/derivation.md §13: the payload makes ARC dip 0.1462 m.
     let s = fly(&Scenario::paper()).unwrap();
     assert_eq!(s.steps, 30_000);
     assert!(!s.stopped);

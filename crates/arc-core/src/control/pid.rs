@@ -45,7 +45,7 @@ pub struct PidGains {
 
 impl Default for PidGains {
     /// Altitude poles at (−2)³ (about the bandwidth of ARC's altitude loop): kpz = 12, kiz = 8,
-    /// kdz = 6; attitude 100, 20, 20; yaw PD 25, 10 (shared/notes/arc-derivation.md §10).
+    /// kdz = 6 (the baseline flown in docs/derivation.md §13); attitude 100, 20, 20; yaw PD 25, 10.
     fn default() -> Self {
         Self {
             kpz: 12.0,

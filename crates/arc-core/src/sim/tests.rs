@@ -1,5 +1,5 @@
 //! The paper's simulation (Section III-C) against the cross-check numbers of
-//! shared/notes/arc-derivation.md §12 and the closed-form Γ = 0 offset.
+//! docs/derivation.md §13 and the closed-form Γ = 0 offset (§6 there).
 
 use super::events::{Action, Event, EventList};
 use super::metrics::MetricsConfig;
@@ -86,7 +86,7 @@ fn without_adaptation_the_offset_is_the_closed_form() {
 
 #[test]
 fn pid_baseline_on_the_paper_simulation_matches_the_cross_check() {
-    // arc-derivation.md §12: the cascaded PID with altitude poles at (−2)³ dips 0.1580 m and is
+    // docs/derivation.md §13: the cascaded PID with altitude poles at (−2)³ dips 0.1580 m and is
     // back within 2 cm after 3.085 s.
     let c = crate::control::PidController::for_vehicle(&Vehicle::qball2()).unwrap();
     let m = paper_flight_with(c);
