@@ -21,6 +21,12 @@ pub fn sin_cos(x: f64) -> (f64, f64) {
     libm::sincos(x)
 }
 
+/// The largest integer not above x.
+#[inline]
+pub fn floor(x: f64) -> f64 {
+    libm::floor(x)
+}
+
 /// sqrt(x): IEEE 754 requires it correctly rounded, so the hardware instruction and libm give
 /// the same bits. libm uses SSE2's `sqrtsd` on x86_64 but integer arithmetic on 32-bit ARM
 /// (about 80 instructions); there (hard-float ABI, so a VFP is present) `vsqrt.f64` is used.

@@ -103,9 +103,14 @@ impl Vehicle {
     /// The paper's parameter box: numerator and denominator of each θ_i each off by ±20 %,
     /// θ_min = 0.8/1.2 Θ and θ_max = 1.2/0.8 Θ. Returns (θ_min, θ_max).
     pub fn theta_bounds(&self) -> ([f64; 4], [f64; 4]) {
-        let t = self.theta();
-        (t.map(|v| v * 0.8 / 1.2), t.map(|v| v * 1.2 / 0.8))
+        paper_box(&self.theta())
     }
+}
+
+/// The paper's box around a nominal Θ: numerator and denominator each known to ±20 %, so each
+/// θ_i lies in [0.8/1.2, 1.2/0.8] times its nominal value.
+pub fn paper_box(theta: &[f64; 4]) -> ([f64; 4], [f64; 4]) {
+    (theta.map(|v| v * 0.8 / 1.2), theta.map(|v| v * 1.2 / 0.8))
 }
 
 /// The matrix if it is finite, symmetric and positive definite (Sylvester's criterion).

@@ -6,17 +6,91 @@
 //! the largest drop (z_d − z) and rise (z − z_d) with their times, the time until |z − z_d|
 //! stays below `z_band` for good, the time until θ̂1 stays within `theta_band` (relative) of the
 //! plant's true cT/M for good, and the largest horizontal drift. "For good" means to the end of
-//! the window; a window that ends outside the band gives +∞ ("never").
+//! the window; a window that ends outside the band gives +∞ ("never"). Events that fire at the
+//! same control instant share one window.
+//!
+//! The flight's [`Outcome`] is judged alongside (see [`super::outcome`]).
 
-use crate::math::{abs, max, sqrt, wrap_angle};
+use super::outcome::{Outcome, OutcomeJudge, OutcomeLimits, ThetaBox};
+use crate::math::{abs, floor, max, sqrt, wrap_angle};
 use crate::sim::events::MAX_EVENTS;
 use crate::sim::Sample;
-use crate::state::{PHI, PSI, THETA, X, Y, Z};
+use crate::state::{State, PHI, PSI, THETA, X, Y, Z};
 
-/// Time constant of the average that gives the steady-state error at the end of a hold (s).
-pub const STEADY_AVERAGE_TAU: f64 = 0.5;
+/// The steady-state error is the mean |error| over this final part of a hold (s).
+pub const STEADY_WINDOW: f64 = 1.0;
+/// The window is kept as this many bins of equal time, plus the one being filled, so that its
+/// length is known to within one bin (`STEADY_WINDOW / STEADY_BINS`) in O(1) memory.
+pub const STEADY_BINS: usize = 10;
 /// Shortest setpoint hold whose end counts for the steady-state error (s).
 pub const STEADY_MIN_HOLD: f64 = 3.0;
+
+/// Sums of |error| over the last [`STEADY_BINS`] whole bins of a hold and the bin being filled.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+struct FinalWindow {
+    bins: [(f64, u32); STEADY_BINS],
+    current: (f64, u32),
+    index: u64,
+    /// Where the current bin ends, less a margin: below it no sample can belong to a later bin,
+    /// so the bin index (a division and a floor) is computed only near a boundary.
+    next_check: f64,
+}
+
+impl FinalWindow {
+    const BIN: f64 = STEADY_WINDOW / STEADY_BINS as f64;
+
+    fn add(&mut self, since_start: f64, v: f64) {
+        if since_start >= self.next_check {
+            self.advance(since_start);
+        }
+        self.current.0 += v;
+        self.current.1 += 1;
+    }
+
+    #[cold]
+    fn advance(&mut self, since_start: f64) {
+        let idx = floor(since_start / Self::BIN);
+        let idx = if idx >= 0.0 && idx < u64::MAX as f64 {
+            idx as u64
+        } else {
+            0
+        };
+        if idx > self.index {
+            if idx - self.index > STEADY_BINS as u64 {
+                // Bins longer than the window: nothing older than the current one counts.
+                self.bins = [(0.0, 0); STEADY_BINS];
+            } else {
+                // Each whole bin moves into the ring (empty ones too, for a coarse dt).
+                while self.index < idx {
+                    if let Some(b) = self
+                        .bins
+                        .get_mut((self.index % STEADY_BINS as u64) as usize)
+                    {
+                        *b = self.current;
+                    }
+                    self.current = (0.0, 0);
+                    self.index += 1;
+                }
+            }
+            self.current = (0.0, 0);
+            self.index = idx;
+        }
+        // floor(s / BIN) > index needs s ≥ (index + 1)·BIN to within the division's rounding.
+        self.next_check = (self.index + 1) as f64 * Self::BIN * (1.0 - 1e-12);
+    }
+
+    fn mean(&self) -> f64 {
+        let (s, n) = self
+            .bins
+            .iter()
+            .fold(self.current, |(s, n), (bs, bn)| (s + bs, n + bn));
+        if n == 0 {
+            0.0
+        } else {
+            s / n as f64
+        }
+    }
+}
 
 /// Overshoot and steady-state error of one axis against its (unfiltered) setpoint.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
@@ -24,30 +98,33 @@ struct HoldTracker {
     prev_sp: Option<f64>,
     direction: f64,
     hold_start: Option<f64>,
-    avg_abs: f64,
+    window: FinalWindow,
+    /// An event has fired since the last setpoint change: what follows is its response, not
+    /// overshoot of the move.
+    after_event: bool,
     overshoot: f64,
     steady: f64,
 }
 
 impl HoldTracker {
-    fn sample(&mut self, t: f64, x: f64, sp: f64, dt: f64) {
+    fn sample(&mut self, t: f64, x: f64, sp: f64) {
         match self.prev_sp {
             Some(p) if p != sp => {
                 self.close(t);
                 self.direction = if sp > p { 1.0 } else { -1.0 };
                 self.hold_start = None;
+                self.after_event = false;
             }
             Some(_) if self.hold_start.is_none() => {
                 self.hold_start = Some(t);
-                self.avg_abs = abs(x - sp);
+                self.window = FinalWindow::default();
             }
             _ => {}
         }
         self.prev_sp = Some(sp);
-        if self.hold_start.is_some() {
-            let a = dt / STEADY_AVERAGE_TAU;
-            self.avg_abs += a * (abs(x - sp) - self.avg_abs);
-            if self.direction != 0.0 {
+        if let Some(t0) = self.hold_start {
+            self.window.add(t - t0, abs(x - sp));
+            if self.direction != 0.0 && !self.after_event {
                 self.overshoot = max(self.overshoot, self.direction * (x - sp));
             }
         }
@@ -56,7 +133,7 @@ impl HoldTracker {
     fn close(&mut self, t: f64) {
         if let Some(t0) = self.hold_start {
             if t - t0 >= STEADY_MIN_HOLD && self.direction != 0.0 {
-                self.steady = max(self.steady, self.avg_abs);
+                self.steady = max(self.steady, self.window.mean());
             }
         }
     }
@@ -69,6 +146,8 @@ pub struct MetricsConfig {
     pub z_band: f64,
     /// Relative band for "θ̂1 converged".
     pub theta_band: f64,
+    /// The limits that decide the flight's outcome.
+    pub limits: OutcomeLimits,
 }
 
 impl Default for MetricsConfig {
@@ -76,7 +155,17 @@ impl Default for MetricsConfig {
         Self {
             z_band: 0.02,
             theta_band: 0.02,
+            limits: OutcomeLimits::default(),
         }
+    }
+}
+
+impl MetricsConfig {
+    /// Bands finite and > 0, and valid outcome limits.
+    pub fn validate(&self) -> Result<(), crate::error::Error> {
+        crate::error::positive("z_band", self.z_band)?;
+        crate::error::positive("theta_band", self.theta_band)?;
+        self.limits.validate()
     }
 }
 
@@ -85,6 +174,8 @@ impl Default for MetricsConfig {
 pub struct EventMetrics {
     /// Time of the event (s).
     pub time: f64,
+    /// How many events fired at that instant (they share the window).
+    pub count: usize,
     /// Largest z_d − z (m).
     pub max_drop: f64,
     /// When it happened.
@@ -109,6 +200,7 @@ impl Default for EventMetrics {
     fn default() -> Self {
         Self {
             time: f64::NAN,
+            count: 0,
             max_drop: 0.0,
             t_max_drop: 0.0,
             max_rise: 0.0,
@@ -136,10 +228,12 @@ pub struct Metrics {
     /// Error at the end [x, y, z, ψ].
     pub final_error: [f64; 4],
     /// Largest excursion past the setpoint after a setpoint move, per axis [x, y, z] (m): the
-    /// overshoot against the unfiltered setpoint.
+    /// overshoot against the unfiltered setpoint, from the move until the next move or the next
+    /// event, whichever comes first (what follows an event is the event's response).
     pub overshoot: [f64; 3],
-    /// Steady-state error per axis [x, y, z] (m): |position − setpoint| averaged over the last
-    /// ~0.5 s (exponentially) of each hold of at least 3 s that follows a move; the largest.
+    /// Steady-state error per axis [x, y, z] (m): the mean |position − setpoint| over the final
+    /// [`STEADY_WINDOW`] s (to within one bin of 0.1 s) of each hold of at least
+    /// [`STEADY_MIN_HOLD`] s that follows a move; the largest over the holds.
     pub steady_error: [f64; 3],
     /// Largest |z − z_d| before the first event (m).
     pub max_abs_z_error_before_events: f64,
@@ -155,9 +249,18 @@ pub struct Metrics {
     /// Periods without a usable fresh measurement: input rejected, measurement held, or failsafe
     /// descent.
     pub rejected_steps: u64,
-    /// The state became non-finite or left the sane envelope and the flight was stopped.
+    /// How the flight ended (see [`super::outcome`]).
+    pub outcome: Outcome,
+    /// When the outcome was decided (s; NaN for [`Outcome::Ok`]).
+    pub outcome_time: f64,
+    /// True for every outcome but [`Outcome::Ok`]. (Before outcomes existed it meant only what
+    /// is now [`Outcome::Numerical`].)
     pub diverged: bool,
-    /// Events that fired.
+    /// The plant's true Θ left the box the controller was designed for at some time.
+    pub theta_outside_box: bool,
+    /// The first such time (s; NaN if never).
+    pub theta_outside_box_time: f64,
+    /// Metrics windows opened: events at distinct instants (simultaneous ones share a window).
     pub n_events: usize,
     /// Per-event metrics (the first `n_events` are meaningful).
     pub events: [EventMetrics; MAX_EVENTS],
@@ -179,11 +282,13 @@ pub struct MetricsAccumulator {
     holds: [HoldTracker; 3],
     prev_w: Option<[f64; 4]>,
     sum_rate_sq: f64,
+    judge: OutcomeJudge,
 }
 
 impl MetricsAccumulator {
-    /// A fresh accumulator for control period dt.
-    pub fn new(cfg: MetricsConfig, dt: f64) -> Self {
+    /// A fresh accumulator for a flight of `total_steps` control periods of dt, flown by a
+    /// controller designed for `theta_box`.
+    pub fn new(cfg: MetricsConfig, dt: f64, total_steps: u64, theta_box: Option<ThetaBox>) -> Self {
         Self {
             cfg,
             dt,
@@ -202,7 +307,11 @@ impl MetricsAccumulator {
                 max_command: 0.0,
                 command_rate_rms: 0.0,
                 rejected_steps: 0,
+                outcome: Outcome::Ok,
+                outcome_time: f64::NAN,
                 diverged: false,
+                theta_outside_box: false,
+                theta_outside_box_time: f64::NAN,
                 n_events: 0,
                 events: [EventMetrics::default(); MAX_EVENTS],
             },
@@ -214,6 +323,7 @@ impl MetricsAccumulator {
             holds: [HoldTracker::default(); 3],
             prev_w: None,
             sum_rate_sq: 0.0,
+            judge: OutcomeJudge::new(cfg.limits, total_steps, theta_box),
         }
     }
 
@@ -251,11 +361,27 @@ impl MetricsAccumulator {
 
     /// An event fired at time t.
     pub fn event(&mut self, t: f64) {
+        self.judge.event();
+        for h in &mut self.holds {
+            h.after_event = true;
+        }
+        if let Some(ev) = self
+            .m
+            .n_events
+            .checked_sub(1)
+            .and_then(|i| self.m.events.get_mut(i))
+        {
+            if ev.time == t {
+                ev.count += 1;
+                return;
+            }
+        }
         self.close_window(t);
         if self.m.n_events < MAX_EVENTS {
             if let Some(ev) = self.m.events.get_mut(self.m.n_events) {
                 *ev = EventMetrics {
                     time: t,
+                    count: 1,
                     ..EventMetrics::default()
                 };
             }
@@ -309,8 +435,10 @@ impl MetricsAccumulator {
                 s.get(i).copied().unwrap_or(0.0),
                 sp.get(i).copied().unwrap_or(0.0),
             );
-            h.sample(t, x, target, self.dt);
+            h.sample(t, x, target);
         }
+        self.judge
+            .sample(t, s, [r.x[0], r.y[0], r.z[0]], controller.flags, theta_true);
         self.m.steps += 1;
         let ez = e[2];
         if self.m.n_events == 0 {
@@ -361,20 +489,34 @@ impl MetricsAccumulator {
         }
     }
 
-    /// The flight ended (or diverged) at time t.
-    pub fn finish(&mut self, t: f64, diverged: bool) -> Metrics {
+    /// The plant advanced over one period from `before` to `after`, with the floor on; `z_ref`
+    /// is the filtered reference z of that period (for the touchdown test of the outcome).
+    pub fn advanced(&mut self, before: &State, after: &State, z_ref: f64) {
+        self.judge.advanced(before, after, z_ref);
+    }
+
+    /// The flight ended at time t; `numerical` if the plant's step failed and stopped it.
+    pub fn finish(&mut self, t: f64, numerical: bool) -> Metrics {
         self.close_window(t);
+        self.judge.finish(t, numerical);
+        let (outcome, outcome_time) = self.judge.outcome();
+        self.m.outcome = outcome;
+        self.m.outcome_time = outcome_time;
+        self.m.diverged = outcome != Outcome::Ok;
+        let out_t = self.judge.outside_box_time();
+        self.m.theta_outside_box = !out_t.is_nan();
+        self.m.theta_outside_box_time = out_t;
         for (i, h) in self.holds.iter_mut().enumerate() {
             h.close(t);
             if let (Some(o), Some(st)) =
                 (self.m.overshoot.get_mut(i), self.m.steady_error.get_mut(i))
             {
-                *o = h.overshoot;
+                // + 0.0 turns the −0.0 of a downward move that never went past into 0.0.
+                *o = h.overshoot + 0.0;
                 *st = h.steady;
             }
         }
         self.m.duration = t;
-        self.m.diverged = diverged;
         let n = self.m.steps.max(1) as f64;
         self.m.rms_error = self.sum_sq.map(|v| sqrt(v / n));
         let rates = 4.0 * (self.m.steps.max(2) - 1) as f64;
@@ -428,7 +570,7 @@ mod tests {
         // sin(π τ/2) ≥ 0.2, i.e. until τ = 2 − (2/π) asin(0.2) = 1.8718 s. θ̂ reaches its truth
         // (within 2 %) at τ = 0.5 s.
         let dt = 1e-3;
-        let mut acc = MetricsAccumulator::new(MetricsConfig::default(), dt);
+        let mut acc = MetricsAccumulator::new(MetricsConfig::default(), dt, 1 << 20, None);
         for k in 0..6000 {
             let t = k as f64 * dt;
             if k == 2000 {
@@ -481,7 +623,7 @@ mod tests {
         // x setpoint ramps 0 → 1 over [1, 6] s and holds; x follows 0.5 s late, overshoots
         // by 0.1 m as a decaying bump, and settles 0.02 m short.
         let dt = 1e-3;
-        let mut acc = MetricsAccumulator::new(MetricsConfig::default(), dt);
+        let mut acc = MetricsAccumulator::new(MetricsConfig::default(), dt, 1 << 20, None);
         for k in 0..15000 {
             let t = k as f64 * dt;
             let sp = ((t - 1.0) / 5.0).clamp(0.0, 1.0);
@@ -518,5 +660,81 @@ mod tests {
             "{}",
             m.steady_error[0]
         );
+    }
+
+    #[test]
+    fn simultaneous_events_share_a_window() {
+        let dt = 1e-3;
+        let mut acc = MetricsAccumulator::new(MetricsConfig::default(), dt, 1 << 20, None);
+        for k in 0..3000 {
+            let t = k as f64 * dt;
+            if k == 1000 {
+                acc.event(t);
+                acc.event(t);
+                acc.event(t);
+            }
+            if k == 2000 {
+                acc.event(t);
+            }
+            let z = if k >= 1000 { 0.95 } else { 1.0 };
+            acc.sample(&sample(t, 0.0, z, 1.0, 0.0, 1.0, 1.0));
+        }
+        let m = acc.finish(3.0, false);
+        assert_eq!(m.n_events, 2);
+        assert_eq!((m.events[0].count, m.events[1].count), (3, 1));
+        assert!((m.events[0].window - 1.0).abs() < 1e-12);
+        assert!((m.events[0].max_drop - 0.05).abs() < 1e-12);
+        assert_eq!(m.outcome, Outcome::Ok);
+        assert!(!m.diverged && m.outcome_time.is_nan());
+    }
+
+    #[test]
+    fn overshoot_stops_at_the_next_event() {
+        // x setpoint steps 0 → 1 at 1 s; x overshoots to 1.05 at 2 s, an event fires at 3 s and
+        // x then goes to 1.2: the overshoot of the move is 0.05.
+        let dt = 1e-3;
+        let mut acc = MetricsAccumulator::new(MetricsConfig::default(), dt, 1 << 20, None);
+        for k in 0..6000 {
+            let t = k as f64 * dt;
+            if k == 3000 {
+                acc.event(t);
+            }
+            let sp = if t >= 1.0 { 1.0 } else { 0.0 };
+            let x = if t < 1.0 {
+                0.0
+            } else if t < 3.0 {
+                1.0 + 0.05 * (core::f64::consts::PI * (t - 1.0) / 2.0).sin()
+            } else {
+                1.2
+            };
+            acc.sample(&sample(t, x, 1.0, 1.0, sp, 1.0, 1.0));
+        }
+        let m = acc.finish(6.0, false);
+        assert!((m.overshoot[0] - 0.05).abs() < 1e-9, "{}", m.overshoot[0]);
+        // The hold's final second sits at 1.2: its steady-state error is 0.2.
+        assert!(
+            (m.steady_error[0] - 0.2).abs() < 1e-12,
+            "{}",
+            m.steady_error[0]
+        );
+    }
+
+    #[test]
+    fn final_window_is_the_last_second_to_one_bin() {
+        // |e| = 0.1 until 0.5 s before the end of a 5 s hold, then 0: over a final window of
+        // L ∈ [1.0, 1.1] s the mean is 0.1 (L − 0.5)/L ∈ [0.05, 0.1·0.6/1.1].
+        let mut w = FinalWindow::default();
+        let dt = 1e-3;
+        for k in 0..5000 {
+            let t = k as f64 * dt;
+            w.add(t, if t < 4.5 { 0.1 } else { 0.0 });
+        }
+        let m = w.mean();
+        assert!((0.05 - 1e-12..=0.06 / 1.1 + 1e-12).contains(&m), "{m}");
+        // A coarse period longer than the window keeps only the bin being filled.
+        let mut w = FinalWindow::default();
+        w.add(0.0, 1.0);
+        w.add(5.0, 3.0);
+        assert_eq!(w.mean(), 3.0);
     }
 }

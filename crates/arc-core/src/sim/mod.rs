@@ -8,6 +8,7 @@
 
 pub mod events;
 pub mod metrics;
+pub mod outcome;
 
 use crate::airframe::Commands;
 use crate::control::{ArcController, PidController, ReferenceSample};
@@ -21,6 +22,7 @@ use crate::sensing::SensorSuite;
 use crate::state::State;
 use events::EventList;
 use metrics::{Metrics, MetricsAccumulator, MetricsConfig};
+use outcome::ThetaBox;
 
 /// What the simulator needs of a controller, beyond its own step: a uniform view for logs.
 pub trait Controller {
@@ -30,6 +32,8 @@ pub trait Controller {
     fn reset(&mut self);
     /// A uniform snapshot of the last period for logs and metrics.
     fn snapshot(&self) -> ControllerSnapshot;
+    /// The box of the plant's Θ the controller was designed for, if it has one.
+    fn theta_box(&self) -> Option<ThetaBox>;
 }
 
 /// A controller's last period, uniform across controllers.
@@ -68,6 +72,11 @@ impl Controller for ArcController {
             adapts: true,
         }
     }
+    /// The projection bounds.
+    fn theta_box(&self) -> Option<ThetaBox> {
+        let c = self.config();
+        Some((c.theta_min, c.theta_max))
+    }
 }
 
 impl Controller for PidController {
@@ -87,6 +96,11 @@ impl Controller for PidController {
             flags: s.flags,
             adapts: false,
         }
+    }
+    /// The PID has no box of its own: the one the paper gives ARC around the same nominal Θ
+    /// (±20 % on numerator and denominator), so both are judged on the same uncertainty.
+    fn theta_box(&self) -> Option<ThetaBox> {
+        Some(crate::vehicle::paper_box(&self.config().theta_nominal))
     }
 }
 
@@ -118,6 +132,12 @@ impl Controller for AnyController {
         match self {
             AnyController::Arc(c) => Controller::snapshot(c),
             AnyController::Pid(c) => Controller::snapshot(c),
+        }
+    }
+    fn theta_box(&self) -> Option<ThetaBox> {
+        match self {
+            AnyController::Arc(c) => Controller::theta_box(c),
+            AnyController::Pid(c) => Controller::theta_box(c),
         }
     }
 }
@@ -193,11 +213,13 @@ impl<C: Controller> Flight<C> {
     ) -> Result<Self, Error> {
         let dt = reference.step_size();
         let duration = positive("duration", duration)?;
+        metrics.validate()?;
         for v in state0 {
             crate::error::finite("initial_state", v)?;
         }
         // Round so that 30 s at 1 ms is exactly 30 000 steps.
         let steps = libm::round(duration / dt) as u64;
+        let theta_box = controller.theta_box();
         Ok(Self {
             plant,
             controller,
@@ -207,7 +229,7 @@ impl<C: Controller> Flight<C> {
             dt,
             steps,
             k: 0,
-            metrics: MetricsAccumulator::new(metrics, dt),
+            metrics: MetricsAccumulator::new(metrics, dt, steps, theta_box),
             diverged: false,
             sensors: None,
             actuator: None,
@@ -338,7 +360,12 @@ impl<C: Controller> Flight<C> {
             }
         }
         match self.plant.step(&self.state, &w_applied, self.dt) {
-            Ok(s) if within_envelope(&s) => self.state = s,
+            Ok(s) if within_envelope(&s) => {
+                if self.plant.ground() {
+                    self.metrics.advanced(&self.state, &s, r.z[0]);
+                }
+                self.state = s
+            }
             _ => self.diverged = true,
         }
         self.reference.advance();
