@@ -42,7 +42,8 @@ def flat(metrics):
             for a, x in v.items():
                 out[f"{k}_{a}"] = x
         else:
-            out[k] = v
+            # "Never" is None in simulate()'s dict and NaN in the table's float column.
+            out[k] = math.nan if v is None else v
     return out
 
 
@@ -51,8 +52,11 @@ def assert_row_is(result, i, metrics):
     assert set(want) <= set(result.metrics), set(want) - set(result.metrics)
     for k, v in want.items():
         assert bits(result.metrics[k][i]) == bits(v), (i, k, result.metrics[k][i], v)
+    # The outcome again, one boolean column per name.
+    for o in quadarc.OUTCOMES:
+        assert result.metrics[f"outcome_{o}"][i] == (want["outcome"] == o)
     # Columns of events this flight did not have hold NaN.
-    for k in set(result.metrics) - set(want):
+    for k in set(result.metrics) - set(want) - {f"outcome_{o}" for o in quadarc.OUTCOMES}:
         assert k.startswith("event") and math.isnan(result.metrics[k][i]), k
 
 

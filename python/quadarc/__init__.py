@@ -18,6 +18,7 @@ from quadarc._core import (
     __version__,
     arc_defaults,
     hover_command,
+    outcome_limits,
     pid_defaults,
     rotor_lag_defaults,
     sensing_defaults,
@@ -31,6 +32,7 @@ from quadarc import catalog
 scenarios = catalog
 sys.modules.setdefault(f"{__name__}.scenarios", catalog)
 
+from quadarc.outcome import OUTCOMES, FlightWarning
 from quadarc.result import STATE_NAMES, FlightResult
 from quadarc.scenario import (
     AltitudeAbove,
@@ -63,6 +65,8 @@ __all__ = [
     "Disturb",
     "Event",
     "FlightResult",
+    "FlightWarning",
+    "OUTCOMES",
     "Ramp",
     "ReleasePayload",
     "RotorEfficiency",
@@ -72,6 +76,7 @@ __all__ = [
     "XAbove",
     "XBelow",
     "arc_defaults",
+    "outcome_limits",
     "pid_defaults",
     "rotor_lag_defaults",
     "sensing_defaults",

@@ -7,6 +7,7 @@ import numpy.typing as npt
 from numpy.typing import ArrayLike
 
 __version__: str
+OUTCOMES: tuple[str, ...]
 __all__ = [
     "ArcController",
     "ParameterError",
@@ -15,6 +16,8 @@ __all__ = [
     "ShapeError",
     "Vehicle",
     "__version__",
+    "OUTCOMES",
+    "outcome_limits",
     "arc_defaults",
     "fly",
     "hover_command",
@@ -115,6 +118,7 @@ def pid_defaults(vehicle: Vehicle | None = None) -> dict[str, object]: ...
 def outer_triple_pole(pole: float, vehicle: Vehicle | None = None) -> dict[str, float]: ...
 def sensing_defaults() -> dict[str, object]: ...
 def rotor_lag_defaults() -> dict[str, object]: ...
+def outcome_limits() -> dict[str, float]: ...
 def fly(spec: dict[str, object], log: bool = True) -> dict[str, object]: ...
 def sweep(
     specs: list[dict[str, object]],

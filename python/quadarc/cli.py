@@ -17,6 +17,7 @@ from pathlib import Path
 from typing import Any, Sequence
 
 from quadarc import catalog
+from quadarc.outcome import describe, failed
 from quadarc.report import COLUMNS, EXPERIMENT_COLUMNS, to_markdown, write_tables
 from quadarc.scenario import Scenario
 from quadarc.scenario_file import load_scenario
@@ -71,7 +72,7 @@ def _scenario_for_run(args: argparse.Namespace) -> Scenario:
 
 def cmd_run(args: argparse.Namespace) -> int:
     sc = _scenario_for_run(args)
-    r = simulate(sc)
+    r = simulate(sc, warn=False)
     out = Path(args.out)
     stem = out / sc.name
     # Two or more events read as pick-up and drop (the experiment's table); else one event.
@@ -81,6 +82,9 @@ def cmd_run(args: argparse.Namespace) -> int:
     fig.savefig(out / f"{sc.name}.png", dpi=120)
     paths.append(out / f"{sc.name}.png")
     print(to_markdown({sc.name: r}, columns))
+    print(f"outcome: {describe(r.metrics)}" + ("  (FAILED)" if failed(r.metrics) else ""))
+    if r.metrics["theta_outside_box"]:
+        print(f"note: the true Θ left the controller's design box at {r.metrics['theta_outside_box_time']:.3f} s")
     print("wrote:")
     for p in paths:
         print(f"  {p}")

@@ -10,6 +10,7 @@ from pathlib import Path
 from typing import Any, Callable
 
 from quadarc import catalog, plotting
+from quadarc.outcome import describe, failed
 from quadarc.report import EXPERIMENT_COLUMNS, event_metric, markdown_table, to_markdown, write_tables
 from quadarc.result import FlightResult
 from quadarc.scenario import Scenario
@@ -21,9 +22,6 @@ __all__ = ["SENSITIVITY_FACTORS", "Reproduction", "reproduce"]
 #: Factors on the tuned PID's altitude pole λ_z (kpz = 3λ², kiz = λ³, kdz = 3λ).
 SENSITIVITY_FACTORS = (0.3, 0.35, 0.4, 0.5, 0.75, 1.0, 1.25, 1.5)
 
-#: A flight whose tilt exceeds this (rad) has lost control: its drifts measure a crash.
-LOST_CONTROL_TILT = 0.5
-
 Progress = Callable[[int, int, str], None]
 
 
@@ -33,6 +31,8 @@ class Reproduction:
 
     written: list[Path] = field(default_factory=list)
     summary: str = ""
+    #: One line per flight: its label and outcome.
+    outcomes: str = ""
 
 
 def _flights(items: dict[str, Scenario], progress: Progress | None, done: list[int], total: int) -> dict[str, FlightResult]:
@@ -40,7 +40,7 @@ def _flights(items: dict[str, Scenario], progress: Progress | None, done: list[i
     for label, sc in items.items():
         if progress:
             progress(done[0], total, label)
-        out[label] = simulate(sc)
+        out[label] = simulate(sc, warn=False)
         done[0] += 1
     return out
 
@@ -103,24 +103,25 @@ def reproduce(out: Path, progress: Progress | None = None, seed: int = 0) -> Rep
         lift, rel = event_metric(r.metrics, 0, "max_drop"), event_metric(r.metrics, 1, "max_rise")
         pid_d["lift"].append(lift)
         pid_d["release"].append(rel)
-        lost = r.metrics["max_tilt"] > LOST_CONTROL_TILT
         rows.append([f, f * lam_z, lift, arc_d["lift"], "ARC" if arc_d["lift"] < lift else "PID",
                      rel, arc_d["release"], "ARC" if arc_d["release"] < rel else "PID", r.metrics["saturation_time"],
-                     r.metrics["max_tilt"], "lost control" if lost else "flies"])
+                     r.metrics["max_tilt"], describe(r.metrics)])
     head = ["factor", "PID λ_z (rad/s)", "PID lift-off drop (m)", "ARC lift-off drop (m)", "smaller",
-            "PID release drift (m)", "ARC release drift (m)", "smaller", "PID saturation (s)", "PID max tilt (rad)", "PID"]
+            "PID release drift (m)", "ARC release drift (m)", "smaller", "PID saturation (s)", "PID max tilt (rad)",
+            "PID outcome"]
     sens_md = markdown_table(head, rows)
     flips = [f"{a[0]:g}→{b[0]:g}" for a, b in zip(rows, rows[1:]) if a[7] != b[7]]
     sens_md += ("\nThe release-drift ranking flips between factors " + ", ".join(flips) + " of the tuned λ_z = "
                 f"{lam_z:.3g} rad/s.\n") if flips else "\nThe release-drift ranking does not flip over these factors.\n"
-    lost_rows = [f"{r[0]:g}" for r in rows if r[10] == "lost control"]
+    lost_rows = [f"{f:g}" for f, r in zip(SENSITIVITY_FACTORS, sens.values()) if failed(r.metrics)]
     if lost_rows:
-        sens_md += (f"At factor(s) {', '.join(lost_rows)} the PID loses control (tilt above {LOST_CONTROL_TILT} rad): "
-                    "its drifts there measure a crash, not a drift.\n")
+        sens_md += (f"At factor(s) {', '.join(lost_rows)} the PID's flight fails (outcome not ok): "
+                    "its drifts there measure the failure, not a drift.\n")
     (out / "sensitivity.md").write_text(sens_md)
     w.append(out / "sensitivity.md")
     w.append(plotting.sensitivity_figure(list(SENSITIVITY_FACTORS), pid_d, arc_d, out / "fig_sensitivity_pid_altitude.png",
-             "Ranking against the PID's altitude stiffness (experiment)"))
+             "Ranking against the PID's altitude stiffness (experiment)",
+             pid_failed=[failed(r.metrics) for r in sens.values()]))
     for group in res.values():
         for label, r in group.items():
             slug = "".join(c if c.isalnum() else "_" for c in label.lower()).strip("_")
@@ -132,6 +133,10 @@ def reproduce(out: Path, progress: Progress | None = None, seed: int = 0) -> Rep
         + to_markdown({**ex, **var}, EXPERIMENT_COLUMNS)
         + "\n## Sensitivity to the PID's altitude stiffness\n\n" + sens_md
     )
+    lines = [f"  {describe(r.metrics):<24} {label}" for group in res.values() for label, r in group.items()]
+    n_failed = sum(failed(r.metrics) for group in res.values() for r in group.values())
+    rep.outcomes = f"outcomes ({n_failed} of {len(lines)} flights failed):\n" + "\n".join(lines)
+    rep.summary += "\n## Outcomes\n\n```\n" + rep.outcomes + "\n```\n"
     (out / "report.md").write_text("# quadarc reproduction\n\n" + rep.summary)
     w.append(out / "report.md")
     return rep

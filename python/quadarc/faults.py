@@ -3,8 +3,8 @@
 The base flight: climb to 1 m at 1 s, +1 m in x on a 0.2 m/s ramp at 8 s, back at 18 s, land
 at 28 s, 40 s in all, QBall2-like sensing, both controllers with their fairly tuned gains. Each
 fault changes one thing (``FAULTS``). ``fault_table()`` flies them all and says which survive
-(no divergence, tilt below 0.5 rad throughout, ending within 0.1 m of the final setpoint) and with what
-tracking error; ``quadarc faults`` writes that table (docs/faults.md is its output).
+(outcome ``ok``, tilt below 0.5 rad throughout, ending within 0.1 m of the final setpoint) and with
+what tracking error; ``quadarc faults`` writes that table (docs/faults.md is its output).
 """
 
 from __future__ import annotations
@@ -12,6 +12,7 @@ from __future__ import annotations
 from typing import Any, Callable
 
 from quadarc._tuned import tuned_gains
+from quadarc.outcome import describe
 from quadarc.report import markdown_table
 from quadarc.result import FlightResult
 from quadarc.scenario import At, Channel, Event, Ramp, RotorEfficiency, Scenario, Step
@@ -73,12 +74,12 @@ END_TOLERANCE = 0.1
 
 
 def survived(r: FlightResult) -> bool:
-    """No divergence, tilt below MAX_TILT throughout, and within END_TOLERANCE of the final
-    setpoint at the end (back down where it was sent)."""
+    """Outcome ok (no limit of quadarc.outcome crossed), tilt below MAX_TILT throughout, and
+    within END_TOLERANCE of the final setpoint at the end (back down where it was sent)."""
     m = r.metrics
     end = m["final_error"]
     close = all(abs(end[a]) < END_TOLERANCE for a in ("x", "y", "z"))
-    return (not m["diverged"]) and m["max_tilt"] < MAX_TILT and close
+    return m["outcome"] == "ok" and m["max_tilt"] < MAX_TILT and close
 
 
 def fault_table(seed: int = 0, progress: Callable[[int, int, str], None] | None = None) -> tuple[str, dict[str, FlightResult]]:
@@ -89,15 +90,15 @@ def fault_table(seed: int = 0, progress: Callable[[int, int, str], None] | None 
         for j, c in enumerate(("arc", "pid")):
             if progress:
                 progress(2 * i + j, n, f"{name} {c}")
-            r = simulate(fault_flight(name, c, seed), record_every=10)
+            r = simulate(fault_flight(name, c, seed), record_every=10, warn=False)
             results[f"{name}-{c}"] = r
             m = r.metrics
             rms = (m["rms_error"]["x"] ** 2 + m["rms_error"]["y"] ** 2 + m["rms_error"]["z"] ** 2) ** 0.5
             worst = max(m["max_abs_error"][a] for a in ("x", "y", "z"))
-            rows.append([name, desc, c.upper(), "yes" if survived(r) else "NO", rms, worst, m["max_tilt"],
+            rows.append([name, desc, c.upper(), describe(m), "yes" if survived(r) else "NO", rms, worst, m["max_tilt"],
                          m["saturation_time"], m["rejected_steps"]])
     if progress:
         progress(n, n, "done")
-    head = ["fault", "what", "controller", "survives", "RMS position error (m)", "largest position error (m)",
+    head = ["fault", "what", "controller", "outcome", "survives", "RMS position error (m)", "largest position error (m)",
             "max tilt (rad)", "rotor saturation (s)", "periods without a usable measurement"]
     return markdown_table(head, rows), results

@@ -11,6 +11,8 @@ from typing import Any, Mapping, Protocol
 
 import numpy as np
 
+from quadarc.outcome import describe, failed
+
 __all__ = ["Flight", "plot_result", "paper_figure_altitude", "paper_figure_theta"]
 
 
@@ -50,6 +52,19 @@ def _event_times(r: Flight) -> list[float]:
     return [e["time"] for e in r.metrics.get("events", [])]
 
 
+def _label(label: str, r: Flight) -> str:
+    """The legend label, marked with the outcome when the flight failed."""
+    return f"{label} [FAILED: {describe(r.metrics)}]" if failed(r.metrics) else label
+
+
+def _mark_outcome(ax: Any, r: Flight, y: Any) -> None:
+    """A cross where a failed flight's outcome was decided (y: the plotted series)."""
+    if not failed(r.metrics) or len(r.t) == 0:
+        return
+    k = min(int(np.searchsorted(r.t, r.metrics["outcome_time"])), len(r.t) - 1)
+    ax.plot([r.t[k]], [np.asarray(y)[k]], "rx", ms=9, mew=2, zorder=5)
+
+
 def _mark_events(ax: Any, r: Flight) -> None:
     for t in _event_times(r):
         ax.axvline(t, color="0.6", lw=0.8, ls=":", zorder=0)
@@ -78,7 +93,8 @@ def plot_result(r: Flight, kind: str = "altitude", ax: Any = None) -> Any:
     t = r.t
     if kind == "altitude":
         ax.plot(t, r.series("z_ref"), "k--", lw=1, label="reference $z_d$ (filtered)")
-        ax.plot(t, r.series("z"), lw=1.5, label=f"z ({r.info.get('controller', '')})")
+        ax.plot(t, r.series("z"), lw=1.5, label=_label(f"z ({r.info.get('controller', '')})", r))
+        _mark_outcome(ax, r, r.series("z"))
         ax.set_ylabel("altitude z (m)")
     elif kind == "x":
         ax.plot(t, r.series("x_ref"), "k--", lw=1, label="reference $x_d$ (filtered)")
@@ -103,7 +119,8 @@ def paper_figure_altitude(results: Mapping[str, Flight], path: Path, title: str)
     for a in (ax, zoom):
         a.plot(first.t, first.series("z_ref"), "k--", lw=1, label="reference $z_d$ (8th-order filter)")
         for label, r in results.items():
-            a.plot(r.t, r.series("z"), lw=1.4, label=label)
+            a.plot(r.t, r.series("z"), lw=1.4, label=_label(label, r))
+            _mark_outcome(a, r, r.series("z"))
         _mark_events(a, first)
         a.grid(alpha=0.3)
         a.set_xlabel("time (s)")
@@ -130,7 +147,7 @@ def paper_figure_theta(results: Mapping[str, Flight], path: Path, title: str) ->
     first = next(iter(results.values()))
     ax.plot(first.t, first.theta_true[:, 0], "k--", lw=1, label=r"true $\theta_1 = c_T/M$")
     for label, r in results.items():
-        ax.plot(r.t, r.theta_hat[:, 0], lw=1.4, label=rf"$\hat\theta_1$, {label}")
+        ax.plot(r.t, r.theta_hat[:, 0], lw=1.4, label=_label(rf"$\hat\theta_1$, {label}", r))
     _mark_events(ax, first)
     ax.set_xlabel("time (s)")
     ax.set_ylabel(r"$\theta_1$ (N per kg per unit $w^2$)")
@@ -153,7 +170,8 @@ def experiment_figure(results: Mapping[str, Flight], channel: str, path: Path, t
     first = next(iter(results.values()))
     ax.plot(first.t, first.series(f"{channel}_ref"), "k--", lw=1, label=f"reference ${channel}_d$ (8th-order filter)")
     for label, r in results.items():
-        ax.plot(r.t, r.series(channel), lw=1.3, label=label)
+        ax.plot(r.t, r.series(channel), lw=1.3, label=_label(label, r))
+        _mark_outcome(ax, r, r.series(channel))
     names = ["lift-off", "release"]
     for i, t in enumerate(_event_times(first)):
         ax.axvline(t, color="0.5", lw=0.8, ls=":")
@@ -169,13 +187,19 @@ def experiment_figure(results: Mapping[str, Flight], channel: str, path: Path, t
     return path
 
 
-def sensitivity_figure(factors: Any, pid: Mapping[str, Any], arc: Mapping[str, float], path: Path, title: str) -> Path:
-    """Drifts of the PID against its altitude-bandwidth factor, with ARC's as lines."""
+def sensitivity_figure(factors: Any, pid: Mapping[str, Any], arc: Mapping[str, float], path: Path, title: str,
+                       pid_failed: Any = None) -> Path:
+    """Drifts of the PID against its altitude-bandwidth factor, with ARC's as lines; flights
+    whose outcome was not ok (``pid_failed``, one bool per factor) are crossed out."""
     plt = _plt()
     fig, ax = plt.subplots(figsize=(7, 4))
+    bad = np.asarray(pid_failed if pid_failed is not None else [False] * len(factors), dtype=bool)
     for key, label, colour in (("lift", "z drop at lift-off", "C0"), ("release", "upward drift at release", "C1")):
         ax.plot(factors, pid[key], "o-", color=colour, label=f"PID: {label}")
         ax.axhline(arc[key], color=colour, ls="--", label=f"ARC: {label}")
+        if bad.any():
+            ax.plot(np.asarray(factors)[bad], np.asarray(pid[key])[bad], "rx", ms=10, mew=2,
+                    label="flight failed (outcome not ok)" if key == "lift" else None)
     ax.set_xlabel("PID altitude bandwidth / tuned value")
     ax.set_ylabel("drift (m)")
     ax.set_title(title)

@@ -10,6 +10,7 @@ from pathlib import Path
 from typing import Any, Mapping, Sequence
 
 from quadarc._json import to_json
+from quadarc.outcome import describe
 from quadarc.result import FlightResult
 
 __all__ = ["COLUMNS", "EXPERIMENT_COLUMNS", "event_metric", "markdown_table", "metrics_rows", "to_markdown", "to_csv",
@@ -18,6 +19,7 @@ __all__ = ["COLUMNS", "EXPERIMENT_COLUMNS", "event_metric", "markdown_table", "m
 #: Columns of the paper-simulation table: (title, function of the metrics dict); times are
 #: seconds after the (first) event.
 COLUMNS: Sequence[tuple[str, Any]] = (
+    ("outcome", describe),
     ("max dip after event (m)", lambda m: event_metric(m, 0, "max_drop")),
     ("dip at (s after)", lambda m: event_metric(m, 0, "t_max_drop")),
     ("max rise after event (m)", lambda m: event_metric(m, 0, "max_rise")),
@@ -34,6 +36,7 @@ COLUMNS: Sequence[tuple[str, Any]] = (
 
 #: Columns of the experiment table: event 0 is the lift-off, event 1 the release.
 EXPERIMENT_COLUMNS: Sequence[tuple[str, Any]] = (
+    ("outcome", describe),
     ("largest z drop at lift-off (m)", lambda m: event_metric(m, 0, "max_drop")),
     ("largest upward drift at release (m)", lambda m: event_metric(m, 1, "max_rise")),
     ("lift-off recovery to ±2 cm (s)", lambda m: event_metric(m, 0, "recovery_time")),

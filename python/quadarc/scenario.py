@@ -226,6 +226,8 @@ class Scenario:
     ``wind`` is None or a dict: ``mean`` (3,) m/s, ``dryden`` {``w20``, ``altitude``} (MIL-F-8785C
     turbulence), ``gusts`` [{``start``, ``duration``, ``peak`` (3,)}] (1-cosine), ``drag`` N s/m,
     ``centre_of_pressure`` (3,) m. ``seed`` seeds the sensor noise and the turbulence.
+    ``limits`` overrides the limits that decide the flight's outcome (``metrics["outcome"]``; see
+    ``quadarc.outcome_limits()`` and quadarc.outcome).
     """
 
     name: str = "custom"
@@ -250,6 +252,7 @@ class Scenario:
     rotor_lag: Mapping[str, Any] | None = None
     wind: Mapping[str, Any] | None = None
     seed: int = 0
+    limits: Mapping[str, float] = field(default_factory=dict)
 
     def replace(self, **changes: Any) -> "Scenario":
         """A copy with some fields changed."""
@@ -303,7 +306,11 @@ class Scenario:
             "setpoints": channels,
             "events": event_specs,
             "controller": {"kind": self.controller, "params": table(self.controller_params, "controller_params")},
-            "metrics": {"z_band": real(self.z_band, "z_band"), "theta_band": real(self.theta_band, "theta_band")},
+            "metrics": {
+                "z_band": real(self.z_band, "z_band"),
+                "theta_band": real(self.theta_band, "theta_band"),
+                "limits": table(self.limits, "limits"),
+            },
             "record_every": record_every,
             "sensing": None if self.sensing is None else table(self.sensing, "sensing"),
             "rotor_lag": None if self.rotor_lag is None else table(self.rotor_lag, "rotor_lag"),

@@ -6,28 +6,39 @@ import functools
 import os
 
 from quadarc import _core
+from quadarc.outcome import warn_if_failed
 from quadarc.result import FlightResult
 from quadarc.scenario import Scenario
 
 __all__ = ["simulate"]
 
 
-def simulate(scenario: Scenario, *, log: bool = True, record_every: int = 1) -> FlightResult:
+def simulate(scenario: Scenario, *, log: bool = True, record_every: int = 1, warn: bool = True) -> FlightResult:
     """Fly ``scenario``. With ``log`` the result holds every ``record_every``-th control
     sample as numpy arrays; the metrics are computed during the flight either way.
 
     A scenario with a bad field is a TypeError or ValueError naming it (see quadarc.scenario);
     so is a log that could not fit in this machine's memory (fly it with ``log=False`` or a
-    larger ``record_every``)."""
+    larger ``record_every``).
+
+    A flight whose ``metrics["outcome"]`` is not ``"ok"`` (or whose true Θ left the box its
+    controller was designed for, ``metrics["theta_outside_box"]``) issues a
+    ``quadarc.FlightWarning`` naming the outcome and its time, unless ``warn=False`` (for a
+    caller that reports outcomes itself); to fly many and count failures, use
+    ``quadarc.sweep``, which does not warn."""
     if not isinstance(scenario, Scenario):
         raise TypeError(f"scenario must be a quadarc.Scenario, got {type(scenario).__name__}")
     if not isinstance(log, bool):
         raise TypeError(f"log must be a bool, got {type(log).__name__}")
+    if not isinstance(warn, bool):
+        raise TypeError(f"warn must be a bool, got {type(warn).__name__}")
     spec = scenario.to_spec(record_every=record_every)
     if log:
         _check_log_fits(spec)
     out = _core.fly(spec, log=log)
     info = {"controller": scenario.controller, "description": scenario.description, "dt": scenario.dt}
+    if warn:
+        warn_if_failed(scenario.name, out["metrics"])
     return FlightResult(scenario.name, out["metrics"], out["log"], info)
 
 

@@ -67,7 +67,7 @@ def _defaults() -> dict[str, list[float]]:
 
 def _flight_metrics(controller: str, params: Mapping[str, float]) -> dict[str, Any]:
     sc = paper_experiment(controller=controller, payload=0.0, seed=0, tuned=False, **params)
-    return simulate(sc, log=False).metrics
+    return simulate(sc, log=False, warn=False).metrics
 
 
 #: Rotor saturation (s) the tuning flight may show without penalty.

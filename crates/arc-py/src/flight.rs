@@ -15,6 +15,7 @@ use arc_core::reference::{Profile, ReferenceGenerator, Setpoint};
 use arc_core::sensing::{SensingConfig, SensorSuite, MAX_DROPOUTS};
 use arc_core::sim::events::{Action, Event, EventList, Trigger};
 use arc_core::sim::metrics::{EventMetrics, Metrics, MetricsConfig};
+use arc_core::sim::outcome::OutcomeLimits;
 use arc_core::sim::{AnyController, Flight, Observer, Sample};
 use arc_core::{Disturbance, Payload, Plant};
 
@@ -274,15 +275,26 @@ pub fn parse_spec(spec: &Bound<'_, PyDict>) -> PyResult<FlightSpec> {
         let m = m
             .cast::<PyDict>()
             .map_err(|_| PyTypeError::new_err("metrics must be a dict"))?;
-        unknown_keys(m, &["z_band", "theta_band"], "metrics")?;
+        unknown_keys(m, &["z_band", "theta_band", "limits"], "metrics")?;
         if let Some(v) = m.get_item("z_band")? {
-            mc.z_band =
-                arc_core::error::positive("z_band", f64_of(&v, "z_band")?).map_err(param)?;
+            mc.z_band = f64_of(&v, "z_band")?;
         }
         if let Some(v) = m.get_item("theta_band")? {
-            mc.theta_band = arc_core::error::positive("theta_band", f64_of(&v, "theta_band")?)
-                .map_err(param)?;
+            mc.theta_band = f64_of(&v, "theta_band")?;
         }
+        if let Some(l) = m.get_item("limits")? {
+            let l = l
+                .cast::<PyDict>()
+                .map_err(|_| PyTypeError::new_err("limits must be a dict"))?;
+            unknown_keys(l, &OutcomeLimits::NAMES, "limits")?;
+            for (k, v) in l.iter() {
+                let key: String = k.extract()?;
+                if let Some(slot) = mc.limits.get_mut(&key) {
+                    *slot = f64_of(&v, &key)?;
+                }
+            }
+        }
+        mc.validate().map_err(param)?;
     }
     let record_every = match spec.get_item("record_every")? {
         Some(v) => int_of(&v, "record_every")?,
@@ -494,6 +506,19 @@ pub fn sensing_defaults(py: Python<'_>) -> PyResult<Bound<'_, PyDict>> {
     Ok(d)
 }
 
+/// Default outcome limits, as a dict.
+#[pyfunction]
+pub fn outcome_limits(py: Python<'_>) -> PyResult<Bound<'_, PyDict>> {
+    let d = PyDict::new(py);
+    let mut l = OutcomeLimits::default();
+    for k in OutcomeLimits::NAMES {
+        if let Some(v) = l.get_mut(k) {
+            d.set_item(k, *v)?;
+        }
+    }
+    Ok(d)
+}
+
 /// Default rotor lag parameters, as a dict.
 #[pyfunction]
 pub fn rotor_lag_defaults(py: Python<'_>) -> PyResult<Bound<'_, PyDict>> {
@@ -655,6 +680,7 @@ fn event_dict<'py>(py: Python<'py>, e: &EventMetrics) -> PyResult<Bound<'py, PyD
     ] {
         d.set_item(k, v)?;
     }
+    d.set_item("count", e.count)?;
     Ok(d)
 }
 
@@ -690,7 +716,13 @@ pub fn metrics_dict<'py>(py: Python<'py>, m: &Metrics) -> PyResult<Bound<'py, Py
     d.set_item("command_rate_rms", m.command_rate_rms)?;
     d.set_item("max_command", m.max_command)?;
     d.set_item("rejected_steps", m.rejected_steps)?;
+    d.set_item("outcome", m.outcome.name())?;
+    // None rather than NaN for "never", so that equal metrics compare equal.
+    let time = |t: f64| if t.is_nan() { None } else { Some(t) };
+    d.set_item("outcome_time", time(m.outcome_time))?;
     d.set_item("diverged", m.diverged)?;
+    d.set_item("theta_outside_box", m.theta_outside_box)?;
+    d.set_item("theta_outside_box_time", time(m.theta_outside_box_time))?;
     let evs = PyList::empty(py);
     for e in m.events.iter().take(m.n_events) {
         evs.append(event_dict(py, e)?)?;

@@ -31,8 +31,14 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(sweep::sweep, m)?)?;
     m.add_function(wrap_pyfunction!(flight::sensing_defaults, m)?)?;
     m.add_function(wrap_pyfunction!(flight::rotor_lag_defaults, m)?)?;
+    m.add_function(wrap_pyfunction!(flight::outcome_limits, m)?)?;
     m.add_function(wrap_pyfunction!(plant::to_paper_state, m)?)?;
     m.add_function(wrap_pyfunction!(plant::hover_command, m)?)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
+    let outcomes: Vec<&str> = arc_core::sim::outcome::Outcome::ALL
+        .iter()
+        .map(|o| o.name())
+        .collect();
+    m.add("OUTCOMES", pyo3::types::PyTuple::new(py, outcomes)?)?;
     Ok(())
 }

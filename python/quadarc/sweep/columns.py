@@ -7,6 +7,8 @@ from typing import Any, Iterator, Mapping, Sequence
 
 import numpy as np
 
+from quadarc.outcome import OUTCOMES
+
 __all__ = ["Columns", "metric_columns"]
 
 
@@ -62,7 +64,12 @@ def metric_columns(flights: Sequence[Mapping[str, Any]]) -> dict[str, np.ndarray
     cols: dict[str, np.ndarray] = {}
     for k in names:
         vals = [r.get(k, math.nan) for r in rows]
-        if all(isinstance(v, bool) for v in vals):
+        if k == "outcome":
+            cols[k] = np.array(vals, dtype=f"<U{max(len(o) for o in OUTCOMES)}")
+            # One column per outcome, so that counts per cell are sums.
+            for o in OUTCOMES:
+                cols[f"outcome_{o}"] = cols[k] == o
+        elif all(isinstance(v, bool) for v in vals):
             cols[k] = np.array(vals, dtype=bool)
         elif all(isinstance(v, int) and not isinstance(v, bool) for v in vals):
             cols[k] = np.array(vals, dtype=np.int64)

@@ -3,10 +3,11 @@
 from __future__ import annotations
 
 import itertools
-from typing import Any, Mapping
+from typing import Any, Mapping, Sequence
 
 import numpy as np
 
+from quadarc.outcome import OUTCOMES
 from quadarc.result import FlightResult
 
 __all__ = ["SweepResult"]
@@ -19,6 +20,10 @@ class SweepResult:
     list of scenarios), ``metrics`` one array per metric, flattened from the metrics dict of
     ``quadarc.simulate`` (``rms_error_z``, ``event0_max_drop``, ...; NaN where a flight had no
     such event). ``logs`` is a list of FlightResult when the sweep ran with ``log=True``.
+
+    Each row's ``outcome`` says how its flight ended, and ``outcome_<name>`` (one boolean
+    column per name of ``quadarc.OUTCOMES``) says it again so that counts are sums;
+    :meth:`outcome_counts` counts them per cell of the grid. A sweep does not warn per flight.
     """
 
     def __init__(self, params: Mapping[str, np.ndarray], metrics: Mapping[str, np.ndarray], logs: list[FlightResult] | None = None):
@@ -66,6 +71,25 @@ class SweepResult:
         except ImportError as e:  # pragma: no cover - depends on the environment
             raise ImportError("to_pandas() needs pandas: pip install pandas") from e
         return pd.DataFrame(self._table())
+
+    def outcome_counts(self, over: Sequence[str] = ("seed",)) -> dict[str, np.ndarray]:
+        """Outcomes counted per cell: the rows grouped by every swept parameter except those in
+        ``over`` (by default the seeds are the repeats of a cell), in order of first appearance.
+        Returns the cell's parameter values, ``flights`` and one ``n_<outcome>`` column per name
+        of ``quadarc.OUTCOMES``."""
+        if isinstance(over, str):
+            over = (over,)
+        keys = [k for k in self.params if k not in over and k != "index"]
+        cells: dict[tuple[Any, ...], list[int]] = {}
+        for i in range(len(self)):
+            cells.setdefault(tuple(self.params[k][i] for k in keys), []).append(i)
+        first = [rows[0] for rows in cells.values()]
+        out: dict[str, np.ndarray] = {k: self.params[k][first] for k in keys}
+        out["flights"] = np.array([len(rows) for rows in cells.values()], dtype=np.int64)
+        outcome = self.metrics["outcome"]
+        for o in OUTCOMES:
+            out[f"n_{o}"] = np.array([int(np.sum(outcome[rows] == o)) for rows in cells.values()], dtype=np.int64)
+        return out
 
     def __repr__(self) -> str:
         return f"SweepResult(flights={len(self)}, params={list(self.params)}, metrics={len(self.metrics)})"
