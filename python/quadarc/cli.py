@@ -112,8 +112,9 @@ def cmd_faults(args: argparse.Namespace) -> int:
     text = (
         "# Faults and disturbances: which controller survives, with what tracking error\n\n"
         "Written by `quadarc faults --out docs/faults.md` (seed %d); the flights are defined in\n"
-        "python/quadarc/faults.py. Survives: no divergence, tilt below %.1f rad throughout, and within\n"
-        "%.1f m of the final setpoint at the end.\n\n" % (args.seed, faults.MAX_TILT, faults.END_TOLERANCE)
+        "python/quadarc/faults.py. Outcome: as the core judged the flight (docs/metrics.md). Survives:\n"
+        "outcome ok, tilt below %.1f rad throughout, and within %.1f m of the final setpoint at the end.\n\n"
+        % (args.seed, faults.MAX_TILT, faults.END_TOLERANCE)
     ) + table
     out = Path(args.out)
     out.parent.mkdir(parents=True, exist_ok=True)
