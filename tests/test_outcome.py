@@ -344,3 +344,18 @@ def test_steady_error_is_the_mean_over_the_final_second():
         want = steady_error(r.t, r.state[:, i], r.log["setpoint"][:, i])
         assert r.metrics["steady_error"][axis] == pytest.approx(want, rel=1e-9, abs=1e-15), axis
     assert r.metrics["steady_error"]["x"] > 0
+
+
+def test_limits_in_a_scenario_file(tmp_path):
+    from quadarc.scenario_file import load_scenario
+
+    p = tmp_path / "tight.toml"
+    # The payload at 15 s makes ARC dip 0.146 m: more than this file allows.
+    p.write_text('base = "paper-simulation"\nduration = 20.0\n[limits]\nflyaway_distance = 0.1\n')
+    sc = load_scenario(p)
+    assert sc.limits == {"flyaway_distance": 0.1}
+    r = fly(sc, "flyaway")
+    assert 15.0 < r.metrics["outcome_time"] < 16.0
+    p.write_text('base = "paper-simulation"\n[limits]\nmax_tilt = "steep"\n')
+    with pytest.raises(TypeError, match="max_tilt"):
+        simulate(load_scenario(p))

@@ -35,6 +35,8 @@ or describe one from scratch (every key optional; these are the defaults of quad
     mocap_rate = 120.0
     [rotor_lag]                        # present: rotor dynamics with these overrides
     time_constant = 0.03
+    [limits]                           # overrides of the outcome limits (quadarc.outcome_limits())
+    flyaway_distance = 5.0
 
 Unknown keys are errors naming the key. Top-level keys given next to ``base`` override the
 built-in scenario's fields.
@@ -75,7 +77,7 @@ class ScenarioFileError(ValueError):
 
 _TOP = {"base", "base_args", "name", "description", "duration", "dt", "substeps", "ground", "controller", "seed",
         "filter_bandwidth", "initial_state", "vehicle", "setpoints", "events", "controller_params", "sensing",
-        "rotor_lag", "wind", "z_band", "theta_band"}
+        "rotor_lag", "wind", "z_band", "theta_band", "limits"}
 _SCALARS = {"name", "description", "duration", "dt", "substeps", "ground", "controller", "seed", "filter_bandwidth",
             "z_band", "theta_band"}
 
@@ -237,6 +239,8 @@ def scenario_from_dict(d: Mapping[str, Any]) -> Scenario:
         changes["events"] = tuple(evs)
     if "controller_params" in d:
         changes["controller_params"] = {**sc.controller_params, **_table(d["controller_params"], "controller_params")}
+    if "limits" in d:
+        changes["limits"] = {**sc.limits, **_table(d["limits"], "limits")}
     for k in ("sensing", "rotor_lag", "wind"):
         if k in d:
             changes[k] = _table(d[k], k)
