@@ -21,6 +21,7 @@ use crate::targets::{
     Target, ARM_PACKAGES, ARM_TARGETS, CBINDGEN, CORTEX_A9, CORTEX_A9_BARE, CORTEX_A9_LINUX,
     C_FLAGS, C_LIBS, DEBIAN_RUST, FIRMWARE_PROFILE,
 };
+use crate::trace;
 
 /// Everything the checks write.
 const OUT: &str = "target/arm-check";
@@ -144,7 +145,7 @@ fn tools() -> Result {
         "  {} (Debian, for ARM); {} (host); {}; {}",
         version(DEBIAN_RUST.rustc)?,
         version("rustc")?,
-        version(CORTEX_A9.runner[0])?,
+        version(CORTEX_A9.qemu[0])?,
         version(CBINDGEN.krate)?
     );
     Ok(())
@@ -634,11 +635,13 @@ fn cost() -> Result {
         per_call(ir_rust, PERIODS)
     );
 
-    let trace = Command::new("python3")
-        .arg("scripts/arm-step-instructions.py")
-        .arg(out("flight_test-arm"))
-        .args(["fly", STEP, "1", "0.5", "flight"])
-        .read()?;
+    let arm_test = out("flight_test-arm");
+    let trace = trace::measure(
+        &arm_test.to_string_lossy(),
+        "fly",
+        STEP,
+        &["1", "0.5", "flight"],
+    )?;
     write_text(&out("arm-instructions.txt"), &trace)?;
     print_prefixed(
         "  ARMv7 (qemu): ",

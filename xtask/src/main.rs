@@ -9,6 +9,7 @@ mod fuzz;
 mod install;
 mod run;
 mod targets;
+mod trace;
 
 use std::env;
 use std::path::Path;
@@ -28,17 +29,23 @@ commands:
     fuzz [target ...]   replay the committed corpus, then fuzz each target for FUZZ_SECONDS
                         seconds (default 30; 0: replay only); default: every target
     all                 arm, fuzz and budgets, as scripts/test.sh runs them
+    arm-instructions EXE CALLER CALLEE [ARGS ...]
+                        the ARM instructions of each call of CALLEE from CALLER in the static
+                        ARM program EXE run under qemu (mean, min, max, mix, by function)
 
 Each installs what it needs (apt-get, cargo install; as root) and stops at the first failure.";
 
 type Command = fn(&[String]) -> Result;
 
-/// The commands; `all` runs them in this order.
-const COMMANDS: [(&str, Command); 3] = [
+const COMMANDS: [(&str, Command); 4] = [
     ("arm", arm::run),
     ("fuzz", fuzz::run),
     ("budgets", budgets::run),
+    ("arm-instructions", trace::run),
 ];
+
+/// What `all` runs, in this order (scripts/test.sh's).
+const ALL: [&str; 3] = ["arm", "fuzz", "budgets"];
 
 fn run(name: &str, command: Command, args: &[String]) -> bool {
     match command(args) {
@@ -63,6 +70,7 @@ fn main() -> ExitCode {
     let ok = match args.split_first() {
         Some((name, rest)) if name == "all" && rest.is_empty() => COMMANDS
             .iter()
+            .filter(|(name, _)| ALL.contains(name))
             .all(|(name, command)| run(name, *command, &[])),
         Some((name, rest)) => match COMMANDS.iter().find(|(n, _)| n == name) {
             Some((name, command)) => run(name, *command, rest),

@@ -124,8 +124,10 @@ pub struct Cross {
     /// gcc's flags for the Cortex-A9, after the common [`C_FLAGS`]. Static: qemu-arm 7.2 with
     /// the dynamic armhf loader crashes in pthread_create.
     pub cflags: &'static [&'static str],
-    /// Runs an ARM Linux program here.
-    pub runner: &'static [&'static str],
+    /// qemu for the Cortex-A9: runs its Linux programs here.
+    pub qemu: &'static [&'static str],
+    /// Where qemu finds the ARM C library of dynamically linked programs (its -L).
+    pub sysroot: &'static str,
 }
 
 pub const CORTEX_A9: Cross = Cross {
@@ -136,13 +138,8 @@ pub const CORTEX_A9: Cross = Cross {
         "-mfloat-abi=hard",
         "-static",
     ],
-    runner: &[
-        "qemu-arm",
-        "-cpu",
-        "cortex-a9",
-        "-L",
-        "/usr/arm-linux-gnueabihf",
-    ],
+    qemu: &["qemu-arm", "-cpu", "cortex-a9"],
+    sysroot: "/usr/arm-linux-gnueabihf",
 };
 
 impl Cross {
@@ -153,8 +150,10 @@ impl Cross {
 
     /// `program` run under qemu.
     pub fn run(&self, program: impl AsRef<Path>) -> Command {
-        let mut c = Command::new(self.runner[0]);
-        c.args(&self.runner[1..]).arg(program.as_ref());
+        let mut c = Command::new(self.qemu[0]);
+        c.args(&self.qemu[1..])
+            .args(["-L", self.sysroot])
+            .arg(program.as_ref());
         c
     }
 }
