@@ -660,7 +660,7 @@ fn cost() -> Result {
         "  ESTIMATE for a 1 GHz Cortex-A9, longest step ({max} instructions) at an assumed {cycles_per_instruction:.1} cycles per instruction: {us:.2} us = {:.2} % of the 1 ms period",
         us / 10.0
     );
-    for t in [&CORTEX_A9_LINUX, &CORTEX_A9_BARE] {
+    for t in ARM_TARGETS {
         step_size(t)?;
     }
     let c_arm = read_text(&out("c-arm.txt"))?;

@@ -79,12 +79,12 @@ struct Counter {
 }
 
 impl Counter {
-    fn add(&mut self, key: &str) {
+    fn add(&mut self, key: &str, count: u64) {
         match self.index.get(key) {
-            Some(&i) => self.counts[i].1 += 1,
+            Some(&i) => self.counts[i].1 += count,
             None => {
                 self.index.insert(key.to_owned(), self.counts.len());
-                self.counts.push((key.to_owned(), 1));
+                self.counts.push((key.to_owned(), count));
             }
         }
     }
@@ -165,10 +165,21 @@ pub fn measure(exe: &str, caller: &str, callee: &str, program_args: &[&str]) -> 
     let mut inside = false;
     let mut per_call: Vec<u64> = Vec::new();
     let mut n = 0;
-    let mut mix = Counter::default();
-    let mut func = Counter::default();
-    for line in BufReader::new(log).split(b'\n') {
-        let line = line.map_err(|e| Failure(format!("reading qemu's log: {e}")))?;
+    // Instructions counted per address, the addresses in the order first counted. The mix and
+    // the functions are summed from these afterwards, in that order, which is the order in
+    // which their mnemonics and names were first met.
+    let mut index: HashMap<u64, usize> = HashMap::new();
+    let mut at: Vec<(u64, u64)> = Vec::new();
+    let mut reader = BufReader::with_capacity(1 << 16, log);
+    let mut line = Vec::new();
+    loop {
+        line.clear();
+        let read = reader
+            .read_until(b'\n', &mut line)
+            .map_err(|e| Failure(format!("reading qemu's log: {e}")))?;
+        if read == 0 {
+            break;
+        }
         if !line.starts_with(b"Trace") {
             continue;
         }
@@ -188,11 +199,20 @@ pub fn measure(exe: &str, caller: &str, callee: &str, program_args: &[&str]) -> 
                 per_call.push(n);
             } else {
                 n += 1;
-                mix.add(mn.get(&pc).map_or("?", String::as_str));
-                let i = starts.partition_point(|&s| s <= pc);
-                func.add(if i > 0 { &syms[i - 1].2 } else { "?" });
+                let i = *index.entry(pc).or_insert_with(|| {
+                    at.push((pc, 0));
+                    at.len() - 1
+                });
+                at[i].1 += 1;
             }
         }
+    }
+    let mut mix = Counter::default();
+    let mut func = Counter::default();
+    for (pc, count) in at {
+        mix.add(mn.get(&pc).map_or("?", String::as_str), count);
+        let i = starts.partition_point(|&s| s <= pc);
+        func.add(if i > 0 { &syms[i - 1].2 } else { "?" }, count);
     }
     let status = child
         .wait()
@@ -248,9 +268,10 @@ mod tests {
     fn most_common_keeps_first_seen_order_among_equals() {
         let mut c = Counter::default();
         for k in ["b", "a", "c", "a", "c", "d"] {
-            c.add(k);
+            c.add(k, 1);
         }
-        assert_eq!(c.most_common(3), [("a", 2), ("c", 2), ("b", 1)]);
+        c.add("d", 2);
+        assert_eq!(c.most_common(3), [("d", 3), ("a", 2), ("c", 2)]);
     }
 
     #[test]
