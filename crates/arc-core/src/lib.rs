@@ -21,6 +21,7 @@ pub mod error;
 pub mod kinematics;
 pub mod math;
 pub mod measurement;
+pub mod params;
 pub mod plant;
 pub mod reference;
 pub mod rng;

@@ -16,104 +16,55 @@ use super::projection;
 use super::supervisor::{descent_command, Decision, SafetyConfig, Supervisor};
 use super::{flags, ReferenceSample};
 use crate::airframe::Commands;
-use crate::error::{finite, non_negative, ordered, positive, Error};
+use crate::error::{finite, ordered, positive, Error};
 use crate::kinematics::MIN_COS_ROLL;
 use crate::math::{abs, cos, wrap_angle};
 use crate::measurement::Measurement;
 use crate::vehicle::Vehicle;
 
-/// The inner-loop gains of Table I, by channel.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct ArcGains {
-    /// Altitude: α2 = ż_d − k1 e1.
-    pub k1: f64,
-    /// Altitude: gain on e2.
-    pub k2: f64,
-    /// Altitude robust term ε1.
-    pub eps1: f64,
-    /// Altitude adaptation rate Γ1 (0 turns adaptation off).
-    pub gamma1: f64,
-    /// Roll: α6 = ẋ5d − k5 e5.
-    pub k5: f64,
-    /// Roll: gain on e6.
-    pub k6: f64,
-    /// Roll robust term ε2.
-    pub eps2: f64,
-    /// Roll adaptation rate Γ2.
-    pub gamma2: f64,
-    /// Pitch: α10 = ẋ9d − k9 e9.
-    pub k9: f64,
-    /// Pitch: gain on e10.
-    pub k10: f64,
-    /// Pitch robust term ε3.
-    pub eps3: f64,
-    /// Pitch adaptation rate Γ3.
-    pub gamma3: f64,
-    /// Yaw: α12 = ψ̇_d − k11 e11.
-    pub k11: f64,
-    /// Yaw: gain on e12.
-    pub k12: f64,
-    /// Yaw robust term ε4.
-    pub eps4: f64,
-    /// Yaw adaptation rate Γ4.
-    pub gamma4: f64,
-}
-
-impl Default for ArcGains {
-    /// Table I of the paper ("ε_{1,2}" read as ε2, ε3 and "ε_5" as ε4).
-    fn default() -> Self {
-        Self {
-            k1: 2.0,
-            k2: 2.0,
-            eps1: 12.0,
-            gamma1: 2.0,
-            k5: 3.5,
-            k6: 30.0,
-            eps2: 2.0,
-            gamma2: 500.0,
-            k9: 3.5,
-            k10: 30.0,
-            eps3: 2.0,
-            gamma3: 500.0,
-            k11: 5.0,
-            k12: 5.0,
-            eps4: 0.05,
-            gamma4: 20.0,
-        }
+crate::param_set! {
+    /// The inner-loop gains of Table I, by channel: k and ε finite and > 0, Γ finite and ≥ 0.
+    /// The defaults are Table I of the paper ("ε_{1,2}" read as ε2, ε3 and "ε_5" as ε4).
+    /// Units: ε of the altitude channel in m²/s³, of the attitude channels in rad²/s³
+    /// (condition 1 of docs/derivation.md), Γ in 1/s² (w² units are dimensionless).
+    #[derive(Debug, Clone, Copy, PartialEq)]
+    pub struct ArcGains (names "", errors "") {
+        /// Altitude: α2 = ż_d − k1 e1.
+        k1: f64 = 2.0, Positive, "1/s";
+        /// Altitude: gain on e2.
+        k2: f64 = 2.0, Positive, "1/s";
+        /// Altitude robust term ε1.
+        eps1: f64 = 12.0, Positive, "m²/s³";
+        /// Altitude adaptation rate Γ1 (0 turns adaptation off).
+        gamma1: f64 = 2.0, NonNegative, "1/s²";
+        /// Roll: α6 = ẋ5d − k5 e5.
+        k5: f64 = 3.5, Positive, "1/s";
+        /// Roll: gain on e6.
+        k6: f64 = 30.0, Positive, "1/s";
+        /// Roll robust term ε2.
+        eps2: f64 = 2.0, Positive, "rad²/s³";
+        /// Roll adaptation rate Γ2.
+        gamma2: f64 = 500.0, NonNegative, "1/s²";
+        /// Pitch: α10 = ẋ9d − k9 e9.
+        k9: f64 = 3.5, Positive, "1/s";
+        /// Pitch: gain on e10.
+        k10: f64 = 30.0, Positive, "1/s";
+        /// Pitch robust term ε3.
+        eps3: f64 = 2.0, Positive, "rad²/s³";
+        /// Pitch adaptation rate Γ3.
+        gamma3: f64 = 500.0, NonNegative, "1/s²";
+        /// Yaw: α12 = ψ̇_d − k11 e11.
+        k11: f64 = 5.0, Positive, "1/s";
+        /// Yaw: gain on e12.
+        k12: f64 = 5.0, Positive, "1/s";
+        /// Yaw robust term ε4.
+        eps4: f64 = 0.05, Positive, "rad²/s³";
+        /// Yaw adaptation rate Γ4.
+        gamma4: f64 = 20.0, NonNegative, "1/s²";
     }
 }
 
 impl ArcGains {
-    /// Check every gain: k and ε finite and > 0, Γ finite and ≥ 0.
-    pub fn validate(&self) -> Result<(), Error> {
-        let g = self;
-        for (name, v) in [
-            ("k1", g.k1),
-            ("k2", g.k2),
-            ("k5", g.k5),
-            ("k6", g.k6),
-            ("k9", g.k9),
-            ("k10", g.k10),
-            ("k11", g.k11),
-            ("k12", g.k12),
-            ("eps1", g.eps1),
-            ("eps2", g.eps2),
-            ("eps3", g.eps3),
-            ("eps4", g.eps4),
-        ] {
-            positive(name, v)?;
-        }
-        for (name, v) in [
-            ("gamma1", g.gamma1),
-            ("gamma2", g.gamma2),
-            ("gamma3", g.gamma3),
-            ("gamma4", g.gamma4),
-        ] {
-            non_negative(name, v)?;
-        }
-        Ok(())
-    }
-
     /// The adaptation rates [Γ1..Γ4].
     pub fn gammas(&self) -> [f64; 4] {
         [self.gamma1, self.gamma2, self.gamma3, self.gamma4]

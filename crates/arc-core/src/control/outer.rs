@@ -8,61 +8,64 @@
 //! integral is clamped to |ki σ| ≤ `integral_limit` and frozen while the output is past the
 //! knee and the error would push it further.
 
-use crate::error::{finite, non_negative, positive, Error};
+use crate::error::Error;
 use crate::math::{abs, clamp, sin_cos, tanh};
 
 /// The knee of the tilt saturation as a fraction of `tilt_max`: linear below it.
 pub const KNEE: f64 = 0.8;
 
-/// Gains and limits of the outer loop.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct OuterPidGains {
-    /// Proportional gain (rad/m).
-    pub kp: f64,
-    /// Integral gain (rad/(m s)).
-    pub ki: f64,
-    /// Derivative gain (rad s/m).
-    pub kd: f64,
-    /// Largest desired roll or pitch (rad), in (0, π/2).
-    pub tilt_max: f64,
-    /// Largest |ki σ| the integral may contribute (rad).
-    pub integral_limit: f64,
+/// The λ of the default outer loop (rad/s): about the bandwidth the inner loops leave room for.
+pub const DEFAULT_LAMBDA: f64 = 1.5;
+
+/// The gravity at which the table's defaults of kp, ki, kd are quoted (m/s²); the controllers
+/// use [`OuterPidGains::default_for`] with their vehicle's g.
+pub const DEFAULT_G: f64 = 9.81;
+
+/// [kp, ki, kd] of the triple-pole rule (see [`OuterPidGains::triple_pole`]).
+pub const fn triple_pole_gains(lambda: f64, g: f64) -> [f64; 3] {
+    [
+        3.0 * lambda * lambda / g,
+        lambda * lambda * lambda / g,
+        3.0 * lambda / g,
+    ]
+}
+
+const DEFAULT_GAINS: [f64; 3] = triple_pole_gains(DEFAULT_LAMBDA, DEFAULT_G);
+
+crate::param_set! {
+    /// Gains and limits of the outer loop. `Default` is [`OuterPidGains::default_for`] at
+    /// g = [`DEFAULT_G`].
+    #[derive(Debug, Clone, Copy, PartialEq)]
+    pub struct OuterPidGains (names "", errors "outer.") {
+        /// Proportional gain (rad/m).
+        kp: f64 = DEFAULT_GAINS[0], Positive, "rad/m";
+        /// Integral gain (rad/(m s)).
+        ki: f64 = DEFAULT_GAINS[1], NonNegative, "rad/(m s)";
+        /// Derivative gain (rad s/m).
+        kd: f64 = DEFAULT_GAINS[2], Positive, "rad s/m";
+        /// Largest desired roll or pitch (rad), in (0, π/2).
+        tilt_max: f64 = 0.5, Open { min: 0.0, max: core::f64::consts::FRAC_PI_2 }, "rad";
+        /// Largest |ki σ| the integral may contribute (rad).
+        integral_limit: f64 = 0.2, NonNegative, "rad";
+    }
 }
 
 impl OuterPidGains {
     /// The design rule used for the defaults: the design model's lateral loop
     /// s³ + g kd s² + g kp s + g ki with a triple pole at −λ: kp = 3λ²/g, ki = λ³/g, kd = 3λ/g.
     pub fn triple_pole(lambda: f64, g: f64) -> Self {
+        let [kp, ki, kd] = triple_pole_gains(lambda, g);
         Self {
-            kp: 3.0 * lambda * lambda / g,
-            ki: lambda * lambda * lambda / g,
-            kd: 3.0 * lambda / g,
-            tilt_max: 0.5,
-            integral_limit: 0.2,
+            kp,
+            ki,
+            kd,
+            ..Self::default()
         }
     }
 
-    /// λ = 1.5 rad/s (about the bandwidth the inner loops leave room for) at g = 9.81.
+    /// λ = [`DEFAULT_LAMBDA`] (about the bandwidth the inner loops leave room for) at `g`.
     pub fn default_for(g: f64) -> Self {
-        Self::triple_pole(1.5, g)
-    }
-
-    /// Check every field.
-    pub fn validate(&self) -> Result<(), Error> {
-        positive("outer.kp", self.kp)?;
-        non_negative("outer.ki", self.ki)?;
-        positive("outer.kd", self.kd)?;
-        let t = finite("outer.tilt_max", self.tilt_max)?;
-        if !(t > 0.0 && t < core::f64::consts::FRAC_PI_2) {
-            return Err(Error::OutOfRange {
-                field: "outer.tilt_max",
-                value: t,
-                min: 0.0,
-                max: core::f64::consts::FRAC_PI_2,
-            });
-        }
-        non_negative("outer.integral_limit", self.integral_limit)?;
-        Ok(())
+        Self::triple_pole(DEFAULT_LAMBDA, g)
     }
 }
 

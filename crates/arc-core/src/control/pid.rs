@@ -13,77 +13,38 @@ use super::outer::{OuterInput, OuterPid, OuterPidGains};
 use super::supervisor::{descent_command, Decision, SafetyConfig, Supervisor};
 use super::{flags, ReferenceSample};
 use crate::airframe::Commands;
-use crate::error::{non_negative, positive, Error};
+use crate::error::{positive, Error};
 use crate::math::{clamp, wrap_angle};
 use crate::measurement::Measurement;
 use crate::vehicle::Vehicle;
 
-/// Gains of the cascade's inner loops.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct PidGains {
-    /// Altitude proportional gain (1/s²).
-    pub kpz: f64,
-    /// Altitude integral gain (1/s³).
-    pub kiz: f64,
-    /// Altitude derivative gain (1/s).
-    pub kdz: f64,
-    /// Largest |kiz ∫e_z| (m/s²).
-    pub z_integral_limit: f64,
-    /// Roll/pitch proportional gain (1/s²).
-    pub kpa: f64,
-    /// Roll/pitch integral gain (1/s³).
-    pub kia: f64,
-    /// Roll/pitch derivative gain on the measured rate (1/s).
-    pub kda: f64,
-    /// Largest |kia ∫e| (rad/s²).
-    pub att_integral_limit: f64,
-    /// Yaw proportional gain (1/s²).
-    pub kpy: f64,
-    /// Yaw derivative gain (1/s).
-    pub kdy: f64,
-}
-
-impl Default for PidGains {
-    /// Altitude poles at (−2)³ (about the bandwidth of ARC's altitude loop): kpz = 12, kiz = 8,
-    /// kdz = 6 (the baseline flown in docs/derivation.md §13); attitude 100, 20, 20; yaw PD 25, 10.
-    fn default() -> Self {
-        Self {
-            kpz: 12.0,
-            kiz: 8.0,
-            kdz: 6.0,
-            z_integral_limit: 5.0,
-            kpa: 100.0,
-            kia: 20.0,
-            kda: 20.0,
-            att_integral_limit: 20.0,
-            kpy: 25.0,
-            kdy: 10.0,
-        }
-    }
-}
-
-impl PidGains {
-    /// Check every gain: proportional and derivative gains > 0, the rest ≥ 0, all finite.
-    pub fn validate(&self) -> Result<(), Error> {
-        for (n, v) in [
-            ("kpz", self.kpz),
-            ("kdz", self.kdz),
-            ("kpa", self.kpa),
-            ("kda", self.kda),
-            ("kpy", self.kpy),
-            ("kdy", self.kdy),
-        ] {
-            positive(n, v)?;
-        }
-        for (n, v) in [
-            ("kiz", self.kiz),
-            ("kia", self.kia),
-            ("z_integral_limit", self.z_integral_limit),
-            ("att_integral_limit", self.att_integral_limit),
-        ] {
-            non_negative(n, v)?;
-        }
-        Ok(())
+crate::param_set! {
+    /// Gains of the cascade's inner loops: proportional and derivative gains > 0, the rest ≥ 0,
+    /// all finite. Defaults: altitude poles at (−2)³ (about the bandwidth of ARC's altitude
+    /// loop): kpz = 12, kiz = 8, kdz = 6 (the baseline flown in docs/derivation.md §13);
+    /// attitude 100, 20, 20; yaw PD 25, 10.
+    #[derive(Debug, Clone, Copy, PartialEq)]
+    pub struct PidGains (names "", errors "") {
+        /// Altitude proportional gain (1/s²).
+        kpz: f64 = 12.0, Positive, "1/s²";
+        /// Altitude integral gain (1/s³).
+        kiz: f64 = 8.0, NonNegative, "1/s³";
+        /// Altitude derivative gain (1/s).
+        kdz: f64 = 6.0, Positive, "1/s";
+        /// Largest |kiz ∫e_z| (m/s²).
+        z_integral_limit: f64 = 5.0, NonNegative, "m/s²";
+        /// Roll/pitch proportional gain (1/s²).
+        kpa: f64 = 100.0, Positive, "1/s²";
+        /// Roll/pitch integral gain (1/s³).
+        kia: f64 = 20.0, NonNegative, "1/s³";
+        /// Roll/pitch derivative gain on the measured rate (1/s).
+        kda: f64 = 20.0, Positive, "1/s";
+        /// Largest |kia ∫e| (rad/s²).
+        att_integral_limit: f64 = 20.0, NonNegative, "rad/s²";
+        /// Yaw proportional gain (1/s²).
+        kpy: f64 = 25.0, Positive, "1/s²";
+        /// Yaw derivative gain (1/s).
+        kdy: f64 = 10.0, Positive, "1/s";
     }
 }
 

@@ -24,54 +24,38 @@
 
 use super::flags;
 use super::ReferenceSample;
-use crate::error::{finite, non_negative, positive, Error};
+use crate::error::Error;
 use crate::kinematics::MIN_COS_ROLL;
 use crate::math::{abs, all_finite, cos};
 use crate::measurement::Measurement;
 
-/// Parameters of the failsafe and the land detector.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct SafetyConfig {
-    /// How long a held measurement (or command) stands in for a missing one (s).
-    pub hold_timeout: f64,
-    /// Downward acceleration of the failsafe descent: thrust below hover (m/s²).
-    pub descent_accel: f64,
-    /// Vertical speed below which the vehicle may be landed (m/s).
-    pub land_speed: f64,
-    /// Height above the ground below which the vehicle (and the reference) count as down (m).
-    pub land_height: f64,
-    /// How long the landed conditions must hold (s).
-    pub land_time: f64,
-    /// Height of the ground in the measurement's frame (m).
-    pub ground_z: f64,
-    /// Whether the land detector runs.
-    pub land_detector: bool,
-}
-
-impl Default for SafetyConfig {
-    fn default() -> Self {
-        Self {
-            hold_timeout: 0.25,
-            descent_accel: 0.5,
-            land_speed: 0.1,
-            land_height: 0.05,
-            land_time: 0.5,
-            ground_z: 0.0,
-            land_detector: true,
-        }
+crate::param_set! {
+    /// Parameters of the failsafe and the land detector.
+    #[derive(Debug, Clone, Copy, PartialEq)]
+    pub struct SafetyConfig (names "", errors "safety.") {
+        /// How long a held measurement (or command) stands in for a missing one (s).
+        hold_timeout: f64 = 0.25, Positive, "s";
+        /// Downward acceleration of the failsafe descent: thrust below hover (m/s²).
+        descent_accel: f64 = 0.5, NonNegative, "m/s²";
+        /// Vertical speed below which the vehicle may be landed (m/s).
+        land_speed: f64 = 0.1, Positive, "m/s";
+        /// Height above the ground below which the vehicle (and the reference) count as down (m).
+        land_height: f64 = 0.05, Positive, "m";
+        /// How long the landed conditions must hold (s).
+        land_time: f64 = 0.5, NonNegative, "s";
+        /// Height of the ground in the measurement's frame (m).
+        ground_z: f64 = 0.0, Finite, "m";
+    }
+    extra {
+        /// Whether the land detector runs.
+        land_detector: bool = true;
     }
 }
 
 impl SafetyConfig {
     /// Check every field.
     pub fn validate(&self) -> Result<(), Error> {
-        positive("safety.hold_timeout", self.hold_timeout)?;
-        non_negative("safety.descent_accel", self.descent_accel)?;
-        positive("safety.land_speed", self.land_speed)?;
-        positive("safety.land_height", self.land_height)?;
-        non_negative("safety.land_time", self.land_time)?;
-        finite("safety.ground_z", self.ground_z)?;
-        Ok(())
+        self.validate_params()
     }
 }
 

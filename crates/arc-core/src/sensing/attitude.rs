@@ -6,47 +6,24 @@
 
 use nalgebra::Vector3;
 
-use crate::error::{non_negative, positive, Error};
 use crate::kinematics::euler_rates;
 use crate::math::wrap_angle;
 
-/// Tuning of the attitude filter.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct KfConfig {
-    /// Noise of the rate that drives each angle (rad/s), process noise of the angle.
-    pub rate_noise: f64,
-    /// Random walk of the gyro bias (rad/s per √s).
-    pub bias_walk: f64,
-    /// Standard deviation assumed for the accelerometer's tilt (rad); large, because a
-    /// drag-free quadrotor's accelerometer cannot see tilt while it accelerates.
-    pub accel_angle_sigma: f64,
-    /// Standard deviation assumed for the motion-capture angles (rad).
-    pub mocap_angle_sigma: f64,
-    /// Initial standard deviation of the bias estimate (rad/s).
-    pub initial_bias_sigma: f64,
-}
-
-impl Default for KfConfig {
-    fn default() -> Self {
-        Self {
-            rate_noise: 0.02,
-            bias_walk: 1e-3,
-            accel_angle_sigma: 0.2,
-            mocap_angle_sigma: 3.5e-3,
-            initial_bias_sigma: 0.05,
-        }
-    }
-}
-
-impl KfConfig {
-    /// Check every field.
-    pub fn validate(&self) -> Result<(), Error> {
-        non_negative("kf.rate_noise", self.rate_noise)?;
-        non_negative("kf.bias_walk", self.bias_walk)?;
-        positive("kf.accel_angle_sigma", self.accel_angle_sigma)?;
-        positive("kf.mocap_angle_sigma", self.mocap_angle_sigma)?;
-        non_negative("kf.initial_bias_sigma", self.initial_bias_sigma)?;
-        Ok(())
+crate::param_set! {
+    /// Tuning of the attitude filter.
+    #[derive(Debug, Clone, Copy, PartialEq)]
+    pub struct KfConfig (names "kf_", errors "kf.") {
+        /// Noise of the rate that drives each angle (rad/s), process noise of the angle.
+        rate_noise: f64 = 0.02, NonNegative, "rad/s";
+        /// Random walk of the gyro bias (rad/s per √s).
+        bias_walk: f64 = 1e-3, NonNegative, "rad/s/√s";
+        /// Standard deviation assumed for the accelerometer's tilt (rad); large, because a
+        /// drag-free quadrotor's accelerometer cannot see tilt while it accelerates.
+        accel_angle_sigma: f64 = 0.2, Positive, "rad";
+        /// Standard deviation assumed for the motion-capture angles (rad).
+        mocap_angle_sigma: f64 = 3.5e-3, Positive, "rad";
+        /// Initial standard deviation of the bias estimate (rad/s).
+        initial_bias_sigma: f64 = 0.05, NonNegative, "rad/s";
     }
 }
 

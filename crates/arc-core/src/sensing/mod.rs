@@ -16,7 +16,7 @@ pub mod attitude;
 
 use nalgebra::Vector3;
 
-use crate::error::{finite, non_negative, positive, Error};
+use crate::error::{positive, Error};
 use crate::kinematics::rotation;
 use crate::math::{atan2, exp, sqrt, wrap_angle};
 use crate::measurement::Measurement;
@@ -30,74 +30,48 @@ pub const MAX_DROPOUTS: usize = 4;
 /// Longest motion-capture latency the ring buffer holds, in control periods.
 pub const MAX_LATENCY_STEPS: usize = 256;
 
-/// Parameters of the sensing chain. Units: Hz, s, m, rad, rad/s, m/s².
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct SensingConfig {
-    /// Motion-capture frame rate (Hz).
-    pub mocap_rate: f64,
-    /// Motion-capture latency (s), rounded to whole control periods.
-    pub mocap_latency: f64,
-    /// Standard deviation of each position coordinate (m).
-    pub mocap_position_noise: f64,
-    /// Standard deviation of each orientation angle (rad).
-    pub mocap_angle_noise: f64,
-    /// Cut-off of the low-pass on the differentiated position (Hz).
-    pub velocity_cutoff: f64,
-    /// Gyro white noise, standard deviation per sample (rad/s).
-    pub gyro_noise: f64,
-    /// Constant gyro bias (rad/s).
-    pub gyro_bias: [f64; 3],
-    /// Cut-off of the gyro's first-order low-pass (Hz); the paper's 60 Hz.
-    pub gyro_cutoff: f64,
-    /// Accelerometer white noise, standard deviation per sample (m/s²).
-    pub accel_noise: f64,
-    /// The attitude filter's tuning.
-    pub kf: KfConfig,
-    /// Intervals [start, end) (s) in which no motion-capture frame arrives.
-    pub dropouts: [Option<(f64, f64)>; MAX_DROPOUTS],
-    /// Age (s) beyond which the last frame no longer counts: position and velocity are then
-    /// reported missing (NaN), which the controller's failsafe handles.
-    pub max_frame_age: f64,
-}
-
-impl Default for SensingConfig {
+crate::param_set! {
+    /// Parameters of the sensing chain. Units: Hz, s, m, rad, rad/s, m/s². Defaults:
     /// OptiTrack-like motion capture at 100 Hz with 10 ms latency, 0.2 mm and 0.2° noise,
     /// velocity low-passed at 10 Hz; 0.01 rad/s gyro noise, no bias, 60 Hz low-pass;
     /// 0.05 m/s² accelerometer noise. (With 0.5 mm position noise the differentiated velocity is
     /// noisy enough to bias ARC's θ̂1 by its correlation with ż: see docs/experiment.md.)
-    fn default() -> Self {
-        Self {
-            mocap_rate: 100.0,
-            mocap_latency: 0.01,
-            mocap_position_noise: 2e-4,
-            mocap_angle_noise: 3.5e-3,
-            velocity_cutoff: 10.0,
-            gyro_noise: 0.01,
-            gyro_bias: [0.0; 3],
-            gyro_cutoff: 60.0,
-            accel_noise: 0.05,
-            kf: KfConfig::default(),
-            dropouts: [None; MAX_DROPOUTS],
-            max_frame_age: 0.1,
-        }
+    #[derive(Debug, Clone, Copy, PartialEq)]
+    pub struct SensingConfig (names "", errors "") {
+        /// Age (s) beyond which the last frame no longer counts: position and velocity are then
+        /// reported missing (NaN), which the controller's failsafe handles.
+        max_frame_age: f64 = 0.1, Positive, "s";
+        /// Motion-capture frame rate (Hz).
+        mocap_rate: f64 = 100.0, Positive, "Hz";
+        /// Motion-capture latency (s), rounded to whole control periods.
+        mocap_latency: f64 = 0.01, NonNegative, "s";
+        /// Standard deviation of each position coordinate (m).
+        mocap_position_noise: f64 = 2e-4, NonNegative, "m";
+        /// Standard deviation of each orientation angle (rad).
+        mocap_angle_noise: f64 = 3.5e-3, NonNegative, "rad";
+        /// Cut-off of the low-pass on the differentiated position (Hz).
+        velocity_cutoff: f64 = 10.0, Positive, "Hz";
+        /// Gyro white noise, standard deviation per sample (rad/s).
+        gyro_noise: f64 = 0.01, NonNegative, "rad/s";
+        /// Constant gyro bias (rad/s).
+        gyro_bias: [f64; 3] = 0.0, Finite, "rad/s";
+        /// Cut-off of the gyro's first-order low-pass (Hz); the paper's 60 Hz.
+        gyro_cutoff: f64 = 60.0, Positive, "Hz";
+        /// Accelerometer white noise, standard deviation per sample (m/s²).
+        accel_noise: f64 = 0.05, NonNegative, "m/s²";
+    }
+    extra {
+        /// The attitude filter's tuning.
+        kf: KfConfig = KfConfig::default();
+        /// Intervals [start, end) (s) in which no motion-capture frame arrives.
+        dropouts: [Option<(f64, f64)>; MAX_DROPOUTS] = [None; MAX_DROPOUTS];
     }
 }
 
 impl SensingConfig {
-    /// Check every field.
+    /// Check every field: the table, then the dropouts, then the filter's tuning.
     pub fn validate(&self) -> Result<(), Error> {
-        positive("mocap_rate", self.mocap_rate)?;
-        non_negative("mocap_latency", self.mocap_latency)?;
-        non_negative("mocap_position_noise", self.mocap_position_noise)?;
-        non_negative("mocap_angle_noise", self.mocap_angle_noise)?;
-        positive("velocity_cutoff", self.velocity_cutoff)?;
-        non_negative("gyro_noise", self.gyro_noise)?;
-        for b in self.gyro_bias {
-            finite("gyro_bias", b)?;
-        }
-        positive("gyro_cutoff", self.gyro_cutoff)?;
-        non_negative("accel_noise", self.accel_noise)?;
-        positive("max_frame_age", self.max_frame_age)?;
+        self.validate_params()?;
         for (a, b) in self.dropouts.iter().flatten() {
             crate::error::ordered("dropouts", *a, *b)?;
         }
