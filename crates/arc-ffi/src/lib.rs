@@ -517,84 +517,96 @@ impl ArcVehicle {
     }
 }
 
+// The parameter sets cross as their tables (arc_core::params): a C struct below mirrors the
+// leading rows of its core table, in table order, as f64 fields, and is converted by copying
+// those values; rows the C struct does not have (added to the core after this ABI version)
+// take their core default. The compile-time checks tie the sizes and offsets; the field names
+// are tied by the test `c_structs_follow_the_core_tables` against the generated header.
+
+/// How many leading f64 fields of a C struct mirror a core table.
+const fn leading(bytes: usize) -> usize {
+    bytes / size_of::<f64>()
+}
+
+const GAINS_N: usize = leading(size_of::<ArcGains>());
+const OUTER_N: usize = leading(size_of::<ArcOuterGains>());
+const SAFETY_N: usize = leading(core::mem::offset_of!(ArcSafety, land_detector));
+
+const _: () = assert!(
+    size_of::<ArcGains>() == GAINS_N * size_of::<f64>()
+        && size_of::<ArcOuterGains>() == OUTER_N * size_of::<f64>()
+        && GAINS_N <= ctl::ArcGains::COMPONENTS
+        && OUTER_N <= ctl::OuterPidGains::COMPONENTS
+        && SAFETY_N <= SafetyConfig::COMPONENTS
+);
+
+/// The first `N` fields of `t`, which are f64.
+///
+/// # Safety
+/// `T` is `#[repr(C)]` and its first `N` fields are `f64`.
+unsafe fn leading_f64<T, const N: usize>(t: &T) -> [f64; N] {
+    // SAFETY: the caller promises that the first N * 8 bytes of T are N f64 fields, so they are
+    // initialised, aligned for [f64; N] (T's alignment is at least f64's) and lie within `t`.
+    unsafe { core::ptr::from_ref(t).cast::<[f64; N]>().read() }
+}
+
+/// Set the first `N` fields of `t`, which are f64.
+///
+/// # Safety
+/// As for [`leading_f64`].
+unsafe fn set_leading_f64<T, const N: usize>(t: &mut T, v: [f64; N]) {
+    // SAFETY: as in `leading_f64`; any bits are a valid f64.
+    unsafe { core::ptr::from_mut(t).cast::<[f64; N]>().write(v) }
+}
+
 impl ArcGains {
     fn from_core(g: &ctl::ArcGains) -> Self {
-        Self {
-            k1: g.k1,
-            k2: g.k2,
-            eps1: g.eps1,
-            gamma1: g.gamma1,
-            k5: g.k5,
-            k6: g.k6,
-            eps2: g.eps2,
-            gamma2: g.gamma2,
-            k9: g.k9,
-            k10: g.k10,
-            eps3: g.eps3,
-            gamma3: g.gamma3,
-            k11: g.k11,
-            k12: g.k12,
-            eps4: g.eps4,
-            gamma4: g.gamma4,
-        }
+        let mut v = [0.0; GAINS_N];
+        g.values(&mut v);
+        let mut out = Self::default();
+        // SAFETY: #[repr(C)], every field f64 (size checked above).
+        unsafe { set_leading_f64(&mut out, v) };
+        out
     }
 
     fn to_core(self) -> ctl::ArcGains {
-        ctl::ArcGains {
-            k1: self.k1,
-            k2: self.k2,
-            eps1: self.eps1,
-            gamma1: self.gamma1,
-            k5: self.k5,
-            k6: self.k6,
-            eps2: self.eps2,
-            gamma2: self.gamma2,
-            k9: self.k9,
-            k10: self.k10,
-            eps3: self.eps3,
-            gamma3: self.gamma3,
-            k11: self.k11,
-            k12: self.k12,
-            eps4: self.eps4,
-            gamma4: self.gamma4,
-        }
+        let mut g = ctl::ArcGains::default();
+        // SAFETY: as in `from_core`.
+        g.set_values(&unsafe { leading_f64::<_, GAINS_N>(&self) });
+        g
     }
 }
 
 impl ArcOuterGains {
     fn from_core(o: &ctl::OuterPidGains) -> Self {
-        Self {
-            kp: o.kp,
-            ki: o.ki,
-            kd: o.kd,
-            tilt_max: o.tilt_max,
-            integral_limit: o.integral_limit,
-        }
+        let mut v = [0.0; OUTER_N];
+        o.values(&mut v);
+        let mut out = Self::default();
+        // SAFETY: #[repr(C)], every field f64 (size checked above).
+        unsafe { set_leading_f64(&mut out, v) };
+        out
     }
 
     fn to_core(self) -> ctl::OuterPidGains {
-        ctl::OuterPidGains {
-            kp: self.kp,
-            ki: self.ki,
-            kd: self.kd,
-            tilt_max: self.tilt_max,
-            integral_limit: self.integral_limit,
-        }
+        let mut o = ctl::OuterPidGains::default();
+        // SAFETY: as in `from_core`.
+        o.set_values(&unsafe { leading_f64::<_, OUTER_N>(&self) });
+        o
     }
 }
 
 impl ArcSafety {
     fn from_core(c: &SafetyConfig) -> Self {
-        Self {
-            hold_timeout: c.hold_timeout,
-            descent_accel: c.descent_accel,
-            land_speed: c.land_speed,
-            land_height: c.land_height,
-            land_time: c.land_time,
-            ground_z: c.ground_z,
+        let mut v = [0.0; SAFETY_N];
+        c.values(&mut v);
+        let mut out = Self {
             land_detector: u32::from(c.land_detector),
-            reserved: 0,
-        }
+            ..Self::default()
+        };
+        // SAFETY: #[repr(C)], the fields before `land_detector` are f64 (its offset is
+        // SAFETY_N * 8).
+        unsafe { set_leading_f64(&mut out, v) };
+        out
     }
 
     fn to_core(self) -> Res<SafetyConfig> {
@@ -603,15 +615,13 @@ impl ArcSafety {
             1 => true,
             _ => return Err(ARC_ERR_INVALID),
         };
-        Ok(SafetyConfig {
-            hold_timeout: self.hold_timeout,
-            descent_accel: self.descent_accel,
-            land_speed: self.land_speed,
-            land_height: self.land_height,
-            land_time: self.land_time,
-            ground_z: self.ground_z,
+        let mut c = SafetyConfig {
             land_detector,
-        })
+            ..SafetyConfig::default()
+        };
+        // SAFETY: as in `from_core`.
+        c.set_values(&unsafe { leading_f64::<_, SAFETY_N>(&self) });
+        Ok(c)
     }
 }
 

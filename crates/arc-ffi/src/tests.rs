@@ -2,6 +2,7 @@
 
 use super::*;
 use arc_core::reference::Profile as CoreProfile;
+use std::format;
 use std::vec;
 use std::vec::Vec;
 
@@ -656,4 +657,73 @@ fn reference_checks() {
         assert_eq!(arc_reference_sample(g, core::ptr::null_mut()), ARC_ERR_NULL);
         assert_eq!(arc_reference_time(g, core::ptr::null_mut()), ARC_ERR_NULL);
     }
+}
+
+const HEADER: &str = include_str!("../include/arc_ffi.h");
+
+/// The leading `double` fields of `typedef struct <name> { ... }` in the header, in order.
+fn header_doubles(name: &str) -> Vec<&'static str> {
+    let open = format!("typedef struct {name} {{");
+    let body = HEADER
+        .split_once(open.as_str())
+        .and_then(|(_, rest)| rest.split_once('}'))
+        .map(|(body, _)| body)
+        .unwrap_or_else(|| panic!("no struct {name} in the header"));
+    body.lines()
+        .map(str::trim)
+        .filter(|l| !l.is_empty() && !l.starts_with("//"))
+        .map_while(|l| l.strip_prefix("double ")?.strip_suffix(';'))
+        .collect()
+}
+
+#[test]
+fn c_structs_follow_the_core_tables() {
+    for (c, params, n) in [
+        ("ArcGains", ctl::ArcGains::PARAMS, GAINS_N),
+        ("ArcOuterGains", ctl::OuterPidGains::PARAMS, OUTER_N),
+        ("ArcSafety", SafetyConfig::PARAMS, SAFETY_N),
+    ] {
+        let fields = header_doubles(c);
+        let table: Vec<&str> = params.iter().map(|p| p.field).collect();
+        assert_eq!(fields.len(), n, "{c}");
+        assert_eq!(
+            fields[..],
+            table[..n],
+            "{c} mirrors the leading rows of its table"
+        );
+    }
+}
+
+#[test]
+fn c_flags_follow_the_core_table() {
+    assert_eq!(flags::ALL.len(), 11);
+    for f in flags::ALL {
+        let define = format!("#define ARC_FLAG_{} {}\n", f.name.to_uppercase(), f.bit);
+        assert!(HEADER.contains(&define), "{define}");
+    }
+}
+
+#[test]
+fn parameter_sets_round_trip_through_the_c_structs() {
+    let mut g = ctl::ArcGains::default();
+    let mut v = [0.0; ctl::ArcGains::COMPONENTS];
+    for (i, x) in v.iter_mut().enumerate() {
+        *x = 1.0 + i as f64;
+    }
+    g.set_values(&v);
+    let c = ArcGains::from_core(&g);
+    assert_eq!((c.k1, c.eps1, c.k12, c.gamma4), (1.0, 3.0, 14.0, 16.0));
+    assert_eq!(c.to_core(), g);
+    let o = ctl::OuterPidGains::default_for(9.0);
+    let co = ArcOuterGains::from_core(&o);
+    assert_eq!((co.kp, co.tilt_max), (o.kp, o.tilt_max));
+    assert_eq!(co.to_core(), o);
+    let s = SafetyConfig {
+        ground_z: -0.5,
+        land_detector: false,
+        ..SafetyConfig::default()
+    };
+    let cs = ArcSafety::from_core(&s);
+    assert_eq!((cs.ground_z, cs.land_detector, cs.reserved), (-0.5, 0, 0));
+    assert_eq!(cs.to_core(), Ok(s));
 }
