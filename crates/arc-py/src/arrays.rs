@@ -239,20 +239,28 @@ fn shape_str(shape: &[usize]) -> String {
 
 /// A length-N vector from `obj`, or ShapeError naming `name` and "(N,)".
 pub fn vector<const N: usize>(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<[f64; N]> {
+    let mut out = [0.0; N];
+    vector_into(obj, name, &mut out)?;
+    Ok(out)
+}
+
+/// A vector of `out.len()` components from `obj` into `out`, or ShapeError naming `name` and
+/// "(N,)".
+pub fn vector_into(obj: &Bound<'_, PyAny>, name: &str, out: &mut [f64]) -> PyResult<()> {
     let a = as_f64_array(obj, name)?;
-    if a.shape() != [N] {
+    let n = out.len();
+    if a.shape() != [n] {
         return Err(ShapeError::new_err(format!(
-            "{name} must have shape ({N},), got {}",
+            "{name} must have shape ({n},), got {}",
             shape_str(a.shape())
         )));
     }
     let ro = a.readonly();
     let v = ro.as_array();
-    let mut out = [0.0; N];
     for (o, x) in out.iter_mut().zip(v.iter()) {
         *o = *x;
     }
-    Ok(out)
+    Ok(())
 }
 
 /// An (n, C) matrix from `obj` as rows, or ShapeError naming `name` and "(n, C)".

@@ -7,10 +7,13 @@ use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyDictMethods};
 
 use arc_core::control::supervisor::SafetyConfig;
-use arc_core::control::{flags, ArcConfig, ArcController, PidConfig, ReferenceSample};
+use arc_core::control::{
+    flags, ArcConfig, ArcController, ArcGains, OuterPidGains, PidConfig, PidGains, ReferenceSample,
+};
+use arc_core::params::ParamInfo;
 use arc_core::Measurement;
 
-use crate::arrays::{arg_dt, boolean, fixed_rows, real, vector};
+use crate::arrays::{arg_dt, boolean, fixed_rows, real, vector, vector_into};
 use crate::errors::{param, param_at};
 use crate::vehicle::opt_vehicle;
 
@@ -24,87 +27,53 @@ fn config_err(e: arc_core::Error) -> PyErr {
     }
 }
 
-/// The names `ArcController` and scenario files accept, and what they set.
-pub const ARC_PARAMS: [&str; 31] = [
-    "hold_timeout",
-    "descent_accel",
-    "land_speed",
-    "land_height",
-    "land_time",
-    "ground_z",
-    "land_detector",
-    "k1",
-    "k2",
-    "eps1",
-    "gamma1",
-    "k5",
-    "k6",
-    "eps2",
-    "gamma2",
-    "k9",
-    "k10",
-    "eps3",
-    "gamma3",
-    "k11",
-    "k12",
-    "eps4",
-    "gamma4",
-    "kp",
-    "ki",
-    "kd",
-    "tilt_max",
-    "integral_limit",
-    "theta_min",
-    "theta_max",
-    "theta0",
-];
-
-/// The failsafe and land-detector parameters shared by both controllers (except the bool
-/// `land_detector`, handled by the callers).
-fn safety_slot<'a>(c: &'a mut SafetyConfig, key: &str) -> Option<&'a mut f64> {
-    Some(match key {
-        "hold_timeout" => &mut c.hold_timeout,
-        "descent_accel" => &mut c.descent_accel,
-        "land_speed" => &mut c.land_speed,
-        "land_height" => &mut c.land_height,
-        "land_time" => &mut c.land_time,
-        "ground_z" => &mut c.ground_z,
-        _ => return None,
-    })
+/// The names a controller accepts, in the order of its dict: the safety table,
+/// `land_detector`, the law's own table, the outer loop's table, then `tail`.
+fn controller_params(law: &[ParamInfo], tail: &[&'static str]) -> Vec<&'static str> {
+    let mut names: Vec<&'static str> = SafetyConfig::PARAMS.iter().map(|p| p.name).collect();
+    names.push("land_detector");
+    names.extend(law.iter().chain(OuterPidGains::PARAMS).map(|p| p.name));
+    names.extend_from_slice(tail);
+    names
 }
 
-/// The scalar named `key` of an ARC configuration (gains, outer loop, safety), if there is one:
-/// the one place that maps names to fields, for setting and for listing.
-fn arc_slot<'a>(cfg: &'a mut ArcConfig, key: &str) -> Option<&'a mut f64> {
-    if let Some(slot) = safety_slot(&mut cfg.safety, key) {
-        return Some(slot);
+/// The names `ArcController` and scenario files accept (the tables of arc-core).
+pub fn arc_params() -> Vec<&'static str> {
+    controller_params(ArcGains::PARAMS, &["theta_min", "theta_max", "theta0"])
+}
+
+/// The first slot found among a controller's tables (safety, the law's gains, outer loop).
+fn first_slot(found: [Option<&mut [f64]>; 3]) -> Option<&mut [f64]> {
+    found.into_iter().flatten().next()
+}
+
+/// The table slot named `key` of an ARC configuration (gains, outer loop, safety), if any.
+fn arc_slot<'a>(c: &'a mut ArcConfig, key: &str) -> Option<&'a mut [f64]> {
+    let (s, g, o) = (&mut c.safety, &mut c.gains, &mut c.outer);
+    first_slot([s.param_mut(key), g.param_mut(key), o.param_mut(key)])
+}
+
+/// Write the Python value `v` into the table slot `slot` named `key`: a number for a scalar
+/// (read by `scalar`), an array of the slot's length otherwise.
+pub fn set_slot(
+    slot: &mut [f64],
+    v: &Bound<'_, PyAny>,
+    key: &str,
+    scalar: fn(&Bound<'_, PyAny>, &str) -> PyResult<f64>,
+) -> PyResult<()> {
+    match slot {
+        [x] => *x = scalar(v, key)?,
+        _ => vector_into(v, key, slot)?,
     }
-    let g = &mut cfg.gains;
-    let o = &mut cfg.outer;
-    Some(match key {
-        "k1" => &mut g.k1,
-        "k2" => &mut g.k2,
-        "eps1" => &mut g.eps1,
-        "gamma1" => &mut g.gamma1,
-        "k5" => &mut g.k5,
-        "k6" => &mut g.k6,
-        "eps2" => &mut g.eps2,
-        "gamma2" => &mut g.gamma2,
-        "k9" => &mut g.k9,
-        "k10" => &mut g.k10,
-        "eps3" => &mut g.eps3,
-        "gamma3" => &mut g.gamma3,
-        "k11" => &mut g.k11,
-        "k12" => &mut g.k12,
-        "eps4" => &mut g.eps4,
-        "gamma4" => &mut g.gamma4,
-        "kp" => &mut o.kp,
-        "ki" => &mut o.ki,
-        "kd" => &mut o.kd,
-        "tilt_max" => &mut o.tilt_max,
-        "integral_limit" => &mut o.integral_limit,
-        _ => return None,
-    })
+    Ok(())
+}
+
+/// Put the table slot `slot` into `d` under `key`: a float for a scalar, a list otherwise.
+pub fn put_slot(d: &Bound<'_, PyDict>, key: &str, slot: &[f64]) -> PyResult<()> {
+    match slot {
+        [x] => d.set_item(key, *x),
+        _ => d.set_item(key, slot.to_vec()),
+    }
 }
 
 /// The (name, value) pairs of a controller's overrides, every name a string among `allowed`.
@@ -138,16 +107,15 @@ pub fn arc_config(
     overrides: Option<&Bound<'_, PyDict>>,
 ) -> PyResult<ArcConfig> {
     let mut cfg = ArcConfig::for_vehicle(vehicle);
-    for (key, v) in checked_params(overrides, &ARC_PARAMS, "ARC")? {
+    for (key, v) in checked_params(overrides, &arc_params(), "ARC")? {
         match key.as_str() {
             "theta_min" => cfg.theta_min = vector::<4>(&v, "theta_min")?,
             "theta_max" => cfg.theta_max = vector::<4>(&v, "theta_max")?,
             "theta0" => cfg.theta0 = vector::<4>(&v, "theta0")?,
             "land_detector" => cfg.safety.land_detector = boolean(&v, "land_detector")?,
             _ => {
-                let x = real(&v, &key)?;
                 if let Some(slot) = arc_slot(&mut cfg, &key) {
-                    *slot = x;
+                    set_slot(slot, &v, &key, real)?;
                 }
             }
         }
@@ -157,55 +125,14 @@ pub fn arc_config(
 }
 
 /// The names the PID baseline accepts.
-pub const PID_PARAMS: [&str; 22] = [
-    "hold_timeout",
-    "descent_accel",
-    "land_speed",
-    "land_height",
-    "land_time",
-    "ground_z",
-    "land_detector",
-    "kpz",
-    "kiz",
-    "kdz",
-    "z_integral_limit",
-    "kpa",
-    "kia",
-    "kda",
-    "att_integral_limit",
-    "kpy",
-    "kdy",
-    "kp",
-    "ki",
-    "kd",
-    "tilt_max",
-    "integral_limit",
-];
+pub fn pid_params() -> Vec<&'static str> {
+    controller_params(PidGains::PARAMS, &[])
+}
 
-fn pid_slot<'a>(cfg: &'a mut PidConfig, key: &str) -> Option<&'a mut f64> {
-    if let Some(slot) = safety_slot(&mut cfg.safety, key) {
-        return Some(slot);
-    }
-    let g = &mut cfg.gains;
-    let o = &mut cfg.outer;
-    Some(match key {
-        "kpz" => &mut g.kpz,
-        "kiz" => &mut g.kiz,
-        "kdz" => &mut g.kdz,
-        "z_integral_limit" => &mut g.z_integral_limit,
-        "kpa" => &mut g.kpa,
-        "kia" => &mut g.kia,
-        "kda" => &mut g.kda,
-        "att_integral_limit" => &mut g.att_integral_limit,
-        "kpy" => &mut g.kpy,
-        "kdy" => &mut g.kdy,
-        "kp" => &mut o.kp,
-        "ki" => &mut o.ki,
-        "kd" => &mut o.kd,
-        "tilt_max" => &mut o.tilt_max,
-        "integral_limit" => &mut o.integral_limit,
-        _ => return None,
-    })
+/// The table slot named `key` of a PID configuration (gains, outer loop, safety), if any.
+fn pid_slot<'a>(c: &'a mut PidConfig, key: &str) -> Option<&'a mut [f64]> {
+    let (s, g, o) = (&mut c.safety, &mut c.gains, &mut c.outer);
+    first_slot([s.param_mut(key), g.param_mut(key), o.param_mut(key)])
 }
 
 /// The PID configuration for `vehicle` with `overrides` applied and validated.
@@ -214,14 +141,13 @@ pub fn pid_config(
     overrides: Option<&Bound<'_, PyDict>>,
 ) -> PyResult<PidConfig> {
     let mut cfg = PidConfig::for_vehicle(vehicle);
-    for (key, v) in checked_params(overrides, &PID_PARAMS, "PID")? {
+    for (key, v) in checked_params(overrides, &pid_params(), "PID")? {
         if key == "land_detector" {
             cfg.safety.land_detector = boolean(&v, "land_detector")?;
             continue;
         }
-        let x = real(&v, &key)?;
         if let Some(slot) = pid_slot(&mut cfg, &key) {
-            *slot = x;
+            set_slot(slot, &v, &key, real)?;
         }
     }
     cfg.validate().map_err(param)?;
@@ -232,9 +158,9 @@ pub fn pid_config(
 pub fn pid_config_dict<'py>(py: Python<'py>, cfg: &PidConfig) -> PyResult<Bound<'py, PyDict>> {
     let d = PyDict::new(py);
     let mut c = *cfg;
-    for k in PID_PARAMS {
+    for k in pid_params() {
         if let Some(v) = pid_slot(&mut c, k) {
-            d.set_item(k, *v)?;
+            put_slot(&d, k, v)?;
         }
     }
     d.set_item("land_detector", cfg.safety.land_detector)?;
@@ -252,13 +178,13 @@ pub fn pid_defaults<'py>(
     pid_config_dict(py, &PidConfig::for_vehicle(&v))
 }
 
-/// The configuration as a dict of the names in [`ARC_PARAMS`].
+/// The configuration as a dict of the names in [`arc_params`].
 pub fn config_dict<'py>(py: Python<'py>, cfg: &ArcConfig) -> PyResult<Bound<'py, PyDict>> {
     let d = PyDict::new(py);
     let mut c = *cfg;
-    for k in ARC_PARAMS {
+    for k in arc_params() {
         if let Some(v) = arc_slot(&mut c, k) {
-            d.set_item(k, *v)?;
+            put_slot(&d, k, v)?;
         }
     }
     d.set_item("land_detector", cfg.safety.land_detector)?;
@@ -277,21 +203,6 @@ pub fn reference_sample(obj: &Bound<'_, PyAny>) -> PyResult<ReferenceSample> {
     )?;
     Ok(ReferenceSample { x, y, z, psi })
 }
-
-/// Names of the status flag bits, in bit order.
-pub const FLAG_NAMES: [(&str, u32); 11] = [
-    ("input_rejected", flags::INPUT_REJECTED),
-    ("rotor_saturated", flags::ROTOR_SATURATED),
-    ("attitude_limited", flags::ATTITUDE_LIMITED),
-    ("thrust_limited", flags::THRUST_LIMITED),
-    ("yaw_limited", flags::YAW_LIMITED),
-    ("tilt_limited", flags::TILT_LIMITED),
-    ("theta_at_bound", flags::THETA_AT_BOUND),
-    ("adaptation_rejected", flags::ADAPTATION_REJECTED),
-    ("measurement_held", flags::MEASUREMENT_HELD),
-    ("failsafe_descent", flags::FAILSAFE_DESCENT),
-    ("landed", flags::LANDED),
-];
 
 /// The adaptive robust controller of the paper, one control period per call of `step`.
 #[pyclass(module = "quadarc", name = "ArcController")]
@@ -382,10 +293,10 @@ impl PyArcController {
         d.set_item("u", s.u.to_vec())?;
         d.set_item("u_applied", s.u_applied.to_vec())?;
         d.set_item("w", s.w.to_vec())?;
-        let fl: Vec<&str> = FLAG_NAMES
+        let fl: Vec<&str> = flags::ALL
             .iter()
-            .filter(|(_, b)| s.flags & b != 0)
-            .map(|(n, _)| *n)
+            .filter(|f| s.flags & f.bit != 0)
+            .map(|f| f.name)
             .collect();
         d.set_item("flags", fl)?;
         Ok(d)

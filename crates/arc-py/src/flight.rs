@@ -9,9 +9,11 @@ use pyo3::prelude::*;
 use pyo3::types::{PyBool, PyDict, PyDictMethods, PyList};
 
 use arc_core::control::{ArcController, PidController};
+use arc_core::params::find;
 use arc_core::plant::actuator::{RotorLag, DEFAULT_IDLE, DEFAULT_TIME_CONSTANT};
 use arc_core::plant::wind::{Dryden, Gust, Wind, WindConfig, MAX_GUSTS};
 use arc_core::reference::{Profile, ReferenceGenerator, Setpoint};
+use arc_core::sensing::attitude::KfConfig;
 use arc_core::sensing::{SensingConfig, SensorSuite, MAX_DROPOUTS};
 use arc_core::sim::events::{Action, Event, EventList, Trigger};
 use arc_core::sim::metrics::{EventMetrics, Metrics, MetricsConfig};
@@ -20,7 +22,7 @@ use arc_core::sim::{AnyController, Flight, Observer, Sample};
 use arc_core::{Disturbance, Payload, Plant};
 
 use crate::arrays::vector;
-use crate::control::{arc_config, pid_config};
+use crate::control::{arc_config, pid_config, put_slot, set_slot};
 use crate::errors::{param, param_at, ParameterError};
 use crate::vehicle::PyVehicle;
 
@@ -409,44 +411,22 @@ pub fn wind_config(d: &Bound<'_, PyDict>) -> PyResult<WindConfig> {
     Ok(c)
 }
 
-/// Names of the sensing parameters (SensingConfig fields; the filter's with a kf_ prefix).
-pub const SENSING_KEYS: [&str; 16] = [
-    "dropouts",
-    "max_frame_age",
-    "mocap_rate",
-    "mocap_latency",
-    "mocap_position_noise",
-    "mocap_angle_noise",
-    "velocity_cutoff",
-    "gyro_noise",
-    "gyro_bias",
-    "gyro_cutoff",
-    "accel_noise",
-    "kf_rate_noise",
-    "kf_bias_walk",
-    "kf_accel_angle_sigma",
-    "kf_mocap_angle_sigma",
-    "kf_initial_bias_sigma",
-];
+/// Names of the sensing parameters: `dropouts`, then the tables of `SensingConfig` and of the
+/// filter (its names with a kf_ prefix).
+pub fn sensing_keys() -> Vec<&'static str> {
+    let tables = SensingConfig::PARAMS.iter().chain(KfConfig::PARAMS);
+    core::iter::once("dropouts")
+        .chain(tables.map(|p| p.name))
+        .collect()
+}
 
-fn sensing_slot<'a>(c: &'a mut SensingConfig, key: &str) -> Option<&'a mut f64> {
-    Some(match key {
-        "mocap_rate" => &mut c.mocap_rate,
-        "mocap_latency" => &mut c.mocap_latency,
-        "mocap_position_noise" => &mut c.mocap_position_noise,
-        "mocap_angle_noise" => &mut c.mocap_angle_noise,
-        "velocity_cutoff" => &mut c.velocity_cutoff,
-        "gyro_noise" => &mut c.gyro_noise,
-        "gyro_cutoff" => &mut c.gyro_cutoff,
-        "accel_noise" => &mut c.accel_noise,
-        "kf_rate_noise" => &mut c.kf.rate_noise,
-        "kf_bias_walk" => &mut c.kf.bias_walk,
-        "kf_accel_angle_sigma" => &mut c.kf.accel_angle_sigma,
-        "kf_mocap_angle_sigma" => &mut c.kf.mocap_angle_sigma,
-        "kf_initial_bias_sigma" => &mut c.kf.initial_bias_sigma,
-        "max_frame_age" => &mut c.max_frame_age,
-        _ => return None,
-    })
+/// The table slot named `key` of a sensing configuration (its own table or the filter's).
+fn sensing_slot<'a>(c: &'a mut SensingConfig, key: &str) -> Option<&'a mut [f64]> {
+    if find(SensingConfig::PARAMS, key).is_some() {
+        c.param_mut(key)
+    } else {
+        c.kf.param_mut(key)
+    }
 }
 
 /// The sensing configuration: defaults with the dict's overrides, validated.
@@ -456,10 +436,6 @@ pub fn sensing_config(d: &Bound<'_, PyDict>) -> PyResult<SensingConfig> {
         let key: String = k
             .extract()
             .map_err(|_| PyTypeError::new_err("sensing keys must be strings"))?;
-        if key == "gyro_bias" {
-            c.gyro_bias = vector::<3>(&v, "gyro_bias")?;
-            continue;
-        }
         if key == "dropouts" {
             let spans: Vec<(f64, f64)> = v.extract().map_err(|_| {
                 PyTypeError::new_err("dropouts must be a list of (start, end) pairs in seconds")
@@ -476,11 +452,11 @@ pub fn sensing_config(d: &Bound<'_, PyDict>) -> PyResult<SensingConfig> {
             continue;
         }
         match sensing_slot(&mut c, &key) {
-            Some(slot) => *slot = f64_of(&v, &key)?,
+            Some(slot) => set_slot(slot, &v, &key, f64_of)?,
             None => {
                 return Err(ParameterError::new_err(format!(
                     "unknown key '{key}' in sensing; expected one of: {}",
-                    SENSING_KEYS.join(", ")
+                    sensing_keys().join(", ")
                 )))
             }
         }
@@ -494,13 +470,11 @@ pub fn sensing_config(d: &Bound<'_, PyDict>) -> PyResult<SensingConfig> {
 pub fn sensing_defaults(py: Python<'_>) -> PyResult<Bound<'_, PyDict>> {
     let d = PyDict::new(py);
     let mut c = SensingConfig::default();
-    for k in SENSING_KEYS.iter() {
-        if *k == "gyro_bias" {
-            d.set_item(*k, c.gyro_bias.to_vec())?;
-        } else if *k == "dropouts" {
-            d.set_item(*k, Vec::<(f64, f64)>::new())?;
+    for k in sensing_keys() {
+        if k == "dropouts" {
+            d.set_item(k, Vec::<(f64, f64)>::new())?;
         } else if let Some(v) = sensing_slot(&mut c, k) {
-            d.set_item(*k, *v)?;
+            put_slot(&d, k, v)?;
         }
     }
     Ok(d)
