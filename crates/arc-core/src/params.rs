@@ -133,6 +133,18 @@ impl<const N: usize> Value for [f64; N] {
     }
 }
 
+/// What every set declared by [`param_set!`] has: its table and its flat list of values (every
+/// component in table order), for code generic over the sets (the C ABI's conversions).
+pub trait ParamSet: Default {
+    /// The table (the set's inherent `PARAMS`).
+    const TABLE: &'static [ParamInfo];
+    /// Every component in table order, into `out` (as many as both hold).
+    fn values(&self, out: &mut [f64]);
+    /// Set components in table order from `values` (as many as it holds; the rest keep their
+    /// values).
+    fn set_values(&mut self, values: &[f64]);
+}
+
 /// Check `values` (one slice per row, in table order) against `params`: the first failure,
 /// in table order, is the error.
 pub fn check_all(params: &[ParamInfo], values: &[&[f64]]) -> Result<(), Error> {
@@ -178,8 +190,8 @@ pub const fn components(params: &[ParamInfo]) -> usize {
 /// variants are in scope). The public name of a row is `names` followed by the field, the name
 /// its errors carry `errors` followed by the field. Generated: the struct (fields in table
 /// order), `Default`, `PARAMS`, `validate_params` (every row, in table order), `param` and
-/// `param_mut` by public name, `values`/`set_values` (the flat list of components in table
-/// order) and, unless the set has an `extra { .. }` block of fields outside the table (with
+/// `param_mut` by public name, [`ParamSet`] (the flat list of components in table order) and,
+/// unless the set has an `extra { .. }` block of fields outside the table (with
 /// their defaults; the caller then writes `validate`), `validate`.
 #[macro_export]
 macro_rules! param_set {
@@ -264,7 +276,7 @@ macro_rules! param_set {
                 )+
             ];
 
-            /// Number of components of the table (the length of [`Self::values`]).
+            /// Number of components of the table (the length of its flat list of values).
             pub const COMPONENTS: usize = $crate::params::components(Self::PARAMS);
 
             /// Check every row of the table (in table order; the error names the first bad
@@ -294,9 +306,12 @@ macro_rules! param_set {
                 )+
                 None
             }
+        }
 
-            /// Every component in table order, into `out` (as many as both hold).
-            pub fn values(&self, out: &mut [f64]) {
+        impl $crate::params::ParamSet for $name {
+            const TABLE: &'static [$crate::params::ParamInfo] = Self::PARAMS;
+
+            fn values(&self, out: &mut [f64]) {
                 let mut out = out.iter_mut();
                 $(
                     for (v, o) in $crate::params::Value::as_slice(&self.$field)
@@ -308,9 +323,7 @@ macro_rules! param_set {
                 )+
             }
 
-            /// Set components in table order from `values` (as many as it holds; the rest
-            /// keep their values).
-            pub fn set_values(&mut self, values: &[f64]) {
+            fn set_values(&mut self, values: &[f64]) {
                 let mut values = values.iter();
                 $(
                     for (o, v) in $crate::params::Value::as_mut_slice(&mut self.$field)
@@ -432,6 +445,7 @@ mod tests {
 
     #[test]
     fn access_by_name_and_in_order() {
+        use super::ParamSet;
         let mut s = Scratch::default();
         assert_eq!(s.param("s_k"), Some(&[2.0][..]));
         assert_eq!(s.param("k"), None);

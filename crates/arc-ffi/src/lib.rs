@@ -40,6 +40,7 @@ use core::mem::{align_of, size_of};
 use arc_core::control as ctl;
 use arc_core::control::flags;
 use arc_core::control::supervisor::SafetyConfig;
+use arc_core::params::ParamSet;
 use arc_core::reference::{setpoint, Profile, ReferenceGenerator, ReferenceSample, Setpoint};
 use arc_core::{Measurement, Payload, Plant, Vehicle};
 
@@ -540,73 +541,65 @@ const _: () = assert!(
         && SAFETY_N <= SafetyConfig::COMPONENTS
 );
 
-/// The first `N` fields of `t`, which are f64.
+/// The C mirror of the core set `set`: its first `N` fields are the set's first `N` values,
+/// any others `T`'s defaults.
 ///
 /// # Safety
 /// `T` is `#[repr(C)]` and its first `N` fields are `f64`.
-unsafe fn leading_f64<T, const N: usize>(t: &T) -> [f64; N] {
-    // SAFETY: the caller promises that the first N * 8 bytes of T are N f64 fields, so they are
-    // initialised, aligned for [f64; N] (T's alignment is at least f64's) and lie within `t`.
-    unsafe { core::ptr::from_ref(t).cast::<[f64; N]>().read() }
+unsafe fn mirror<T: Default, S: ParamSet, const N: usize>(set: &S) -> T {
+    let mut v = [0.0; N];
+    set.values(&mut v);
+    let mut out = T::default();
+    // SAFETY: the caller promises that the first N * 8 bytes of T are N f64 fields, so they lie
+    // within `out` and are aligned for [f64; N] (T's alignment is at least f64's); any bits are
+    // a valid f64.
+    unsafe { core::ptr::from_mut(&mut out).cast::<[f64; N]>().write(v) };
+    out
 }
 
-/// Set the first `N` fields of `t`, which are f64.
+/// `base` with its first `N` values from the C mirror `t`; the rows `t` lacks keep `base`'s.
 ///
 /// # Safety
-/// As for [`leading_f64`].
-unsafe fn set_leading_f64<T, const N: usize>(t: &mut T, v: [f64; N]) {
-    // SAFETY: as in `leading_f64`; any bits are a valid f64.
-    unsafe { core::ptr::from_mut(t).cast::<[f64; N]>().write(v) }
+/// As for [`mirror`].
+unsafe fn from_mirror<T, S: ParamSet, const N: usize>(t: &T, mut base: S) -> S {
+    // SAFETY: as in `mirror`; the fields are initialised.
+    let v = unsafe { core::ptr::from_ref(t).cast::<[f64; N]>().read() };
+    base.set_values(&v);
+    base
 }
 
 impl ArcGains {
     fn from_core(g: &ctl::ArcGains) -> Self {
-        let mut v = [0.0; GAINS_N];
-        g.values(&mut v);
-        let mut out = Self::default();
         // SAFETY: #[repr(C)], every field f64 (size checked above).
-        unsafe { set_leading_f64(&mut out, v) };
-        out
+        unsafe { mirror::<_, _, GAINS_N>(g) }
     }
 
     fn to_core(self) -> ctl::ArcGains {
-        let mut g = ctl::ArcGains::default();
         // SAFETY: as in `from_core`.
-        g.set_values(&unsafe { leading_f64::<_, GAINS_N>(&self) });
-        g
+        unsafe { from_mirror::<_, _, GAINS_N>(&self, ctl::ArcGains::default()) }
     }
 }
 
 impl ArcOuterGains {
     fn from_core(o: &ctl::OuterPidGains) -> Self {
-        let mut v = [0.0; OUTER_N];
-        o.values(&mut v);
-        let mut out = Self::default();
         // SAFETY: #[repr(C)], every field f64 (size checked above).
-        unsafe { set_leading_f64(&mut out, v) };
-        out
+        unsafe { mirror::<_, _, OUTER_N>(o) }
     }
 
     fn to_core(self) -> ctl::OuterPidGains {
-        let mut o = ctl::OuterPidGains::default();
         // SAFETY: as in `from_core`.
-        o.set_values(&unsafe { leading_f64::<_, OUTER_N>(&self) });
-        o
+        unsafe { from_mirror::<_, _, OUTER_N>(&self, ctl::OuterPidGains::default()) }
     }
 }
 
 impl ArcSafety {
     fn from_core(c: &SafetyConfig) -> Self {
-        let mut v = [0.0; SAFETY_N];
-        c.values(&mut v);
-        let mut out = Self {
+        Self {
             land_detector: u32::from(c.land_detector),
-            ..Self::default()
-        };
-        // SAFETY: #[repr(C)], the fields before `land_detector` are f64 (its offset is
-        // SAFETY_N * 8).
-        unsafe { set_leading_f64(&mut out, v) };
-        out
+            // SAFETY: #[repr(C)], the fields before `land_detector` are f64 (its offset is
+            // SAFETY_N * 8).
+            ..unsafe { mirror::<_, _, SAFETY_N>(c) }
+        }
     }
 
     fn to_core(self) -> Res<SafetyConfig> {
@@ -615,13 +608,12 @@ impl ArcSafety {
             1 => true,
             _ => return Err(ARC_ERR_INVALID),
         };
-        let mut c = SafetyConfig {
+        let base = SafetyConfig {
             land_detector,
             ..SafetyConfig::default()
         };
         // SAFETY: as in `from_core`.
-        c.set_values(&unsafe { leading_f64::<_, SAFETY_N>(&self) });
-        Ok(c)
+        Ok(unsafe { from_mirror::<_, _, SAFETY_N>(&self, base) })
     }
 }
 

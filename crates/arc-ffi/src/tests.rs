@@ -705,8 +705,10 @@ fn c_flags_follow_the_core_table() {
 
 #[test]
 fn parameter_sets_round_trip_through_the_c_structs() {
+    // The rows the C struct carries, all changed; the rest (none in this ABI version) keep
+    // their defaults both ways.
     let mut g = ctl::ArcGains::default();
-    let mut v = [0.0; ctl::ArcGains::COMPONENTS];
+    let mut v = [0.0; GAINS_N];
     for (i, x) in v.iter_mut().enumerate() {
         *x = 1.0 + i as f64;
     }
