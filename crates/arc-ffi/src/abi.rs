@@ -1,0 +1,72 @@
+//! The ABI version, the result codes, the status flags (tied to arc-core's) and the setpoint
+//! kinds.
+
+use super::*;
+
+/// Version of this ABI: bumped whenever a function or a struct layout changes.
+pub const ARC_FFI_ABI_VERSION: u32 = 1;
+
+/// Success. From `arc_controller_step`: a command was computed and written; the status flags
+/// say whether a degraded mode produced it (`ARC_FLAG_MEASUREMENT_HELD`,
+/// `ARC_FLAG_FAILSAFE_DESCENT`).
+pub const ARC_OK: i32 = 0;
+/// From `arc_controller_step`: the controller rejected this period's input
+/// (`ARC_FLAG_INPUT_REJECTED`, e.g. a non-finite reference or dt, dt ≤ 0): nothing was updated
+/// and the previous command was written to the output again; hold it.
+pub const ARC_INPUT_REJECTED: i32 = 1;
+/// A pointer argument was null. Nothing was done.
+pub const ARC_ERR_NULL: i32 = -1;
+/// A pointer argument was not aligned for its type. Nothing was done.
+pub const ARC_ERR_MISALIGNED: i32 = -2;
+/// The memory block given to an `*_init` function is smaller than `*_size()`. Nothing was done.
+pub const ARC_ERR_TOO_SMALL: i32 = -3;
+/// The handle does not point at an initialised instance of that kind. Nothing was done.
+pub const ARC_ERR_NOT_INITIALIZED: i32 = -4;
+/// A value was refused (non-finite, out of range, bounds out of order, ...). Nothing was done.
+pub const ARC_ERR_INVALID: i32 = -5;
+
+/// The measurement, reference or dt was not usable: the previous command was held.
+pub const ARC_FLAG_INPUT_REJECTED: u32 = 1;
+/// At least one rotor command was at 0 or 1.
+pub const ARC_FLAG_ROTOR_SATURATED: u32 = 2;
+/// Roll and pitch demands were scaled down to fit the rotors' differential range.
+pub const ARC_FLAG_ATTITUDE_LIMITED: u32 = 4;
+/// Collective thrust was moved to make room for roll and pitch.
+pub const ARC_FLAG_THRUST_LIMITED: u32 = 8;
+/// The yaw demand was scaled down to fit.
+pub const ARC_FLAG_YAW_LIMITED: u32 = 16;
+/// A desired tilt from the outer loop was beyond the knee of its saturation.
+pub const ARC_FLAG_TILT_LIMITED: u32 = 32;
+/// Some θ̂_i sits on a bound of its box.
+pub const ARC_FLAG_THETA_AT_BOUND: u32 = 64;
+/// An adaptation update was not finite and was discarded.
+pub const ARC_FLAG_ADAPTATION_REJECTED: u32 = 128;
+/// Position and velocity were missing; the last valid ones were used, adaptation frozen.
+pub const ARC_FLAG_MEASUREMENT_HELD: u32 = 256;
+/// Measurements missing for longer than the hold timeout: failsafe descent.
+pub const ARC_FLAG_FAILSAFE_DESCENT: u32 = 512;
+/// The land detector says landed: adaptation and integrators frozen.
+pub const ARC_FLAG_LANDED: u32 = 1024;
+
+const _: () = assert!(
+    ARC_FLAG_INPUT_REJECTED == flags::INPUT_REJECTED
+        && ARC_FLAG_ROTOR_SATURATED == flags::ROTOR_SATURATED
+        && ARC_FLAG_ATTITUDE_LIMITED == flags::ATTITUDE_LIMITED
+        && ARC_FLAG_THRUST_LIMITED == flags::THRUST_LIMITED
+        && ARC_FLAG_YAW_LIMITED == flags::YAW_LIMITED
+        && ARC_FLAG_TILT_LIMITED == flags::TILT_LIMITED
+        && ARC_FLAG_THETA_AT_BOUND == flags::THETA_AT_BOUND
+        && ARC_FLAG_ADAPTATION_REJECTED == flags::ADAPTATION_REJECTED
+        && ARC_FLAG_MEASUREMENT_HELD == flags::MEASUREMENT_HELD
+        && ARC_FLAG_FAILSAFE_DESCENT == flags::FAILSAFE_DESCENT
+        && ARC_FLAG_LANDED == flags::LANDED
+);
+
+/// Setpoint changes one reference channel can hold.
+pub const ARC_MAX_SETPOINTS: usize = 16;
+const _: () = assert!(ARC_MAX_SETPOINTS == setpoint::MAX_SETPOINTS);
+
+/// `ArcSetpoint::kind`: jump to `to` at `at`.
+pub const ARC_SETPOINT_STEP: u32 = 0;
+/// `ArcSetpoint::kind`: from `at`, move towards `to` at `rate` units/s, then hold.
+pub const ARC_SETPOINT_RAMP: u32 = 1;

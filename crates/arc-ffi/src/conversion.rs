@@ -1,0 +1,241 @@
+//! Conversions between the C types and arc-core's.
+
+use super::*;
+
+pub(crate) fn invalid<E>(_: E) -> i32 {
+    ARC_ERR_INVALID
+}
+
+impl ArcVehicle {
+    pub(crate) fn from_core(v: &Vehicle) -> Self {
+        let i = v.inertia();
+        Self {
+            mass: v.mass(),
+            inertia: [
+                i.m11, i.m12, i.m13, i.m21, i.m22, i.m23, i.m31, i.m32, i.m33,
+            ],
+            ct: v.ct(),
+            cq: v.cq(),
+            arm: v.arm(),
+            g: v.g(),
+        }
+    }
+
+    pub(crate) fn to_core(self) -> Res<Vehicle> {
+        let [a, b, c, d, e, f, g, h, i] = self.inertia;
+        let inertia = nalgebra::Matrix3::new(a, b, c, d, e, f, g, h, i);
+        Vehicle::new(self.mass, inertia, self.ct, self.cq, self.arm, self.g).map_err(invalid)
+    }
+}
+
+// The parameter sets cross as their tables (arc_core::params): a C struct below mirrors the
+// leading rows of its core table, in table order, as f64 fields, and is converted by copying
+// those values; rows the C struct does not have (added to the core after this ABI version)
+// take their core default. The compile-time checks tie the sizes and offsets; the field names
+// are tied by the test `c_structs_follow_the_core_tables` against the generated header.
+
+/// How many leading f64 fields of a C struct mirror a core table.
+const fn leading(bytes: usize) -> usize {
+    bytes / size_of::<f64>()
+}
+
+pub(crate) const GAINS_N: usize = leading(size_of::<ArcGains>());
+pub(crate) const OUTER_N: usize = leading(size_of::<ArcOuterGains>());
+pub(crate) const SAFETY_N: usize = leading(core::mem::offset_of!(ArcSafety, land_detector));
+
+const _: () = assert!(
+    size_of::<ArcGains>() == GAINS_N * size_of::<f64>()
+        && size_of::<ArcOuterGains>() == OUTER_N * size_of::<f64>()
+        && GAINS_N <= ctl::ArcGains::COMPONENTS
+        && OUTER_N <= ctl::OuterPidGains::COMPONENTS
+        && SAFETY_N <= SafetyConfig::COMPONENTS
+);
+
+/// The C mirror of the core set `set`: its first `N` fields are the set's first `N` values,
+/// any others `T`'s defaults.
+///
+/// # Safety
+/// `T` is `#[repr(C)]` and its first `N` fields are `f64`.
+unsafe fn mirror<T: Default, S: ParamSet, const N: usize>(set: &S) -> T {
+    let mut v = [0.0; N];
+    set.values(&mut v);
+    let mut out = T::default();
+    // SAFETY: the caller promises that the first N * 8 bytes of T are N f64 fields, so they lie
+    // within `out` and are aligned for [f64; N] (T's alignment is at least f64's); any bits are
+    // a valid f64.
+    unsafe { core::ptr::from_mut(&mut out).cast::<[f64; N]>().write(v) };
+    out
+}
+
+/// `base` with its first `N` values from the C mirror `t`; the rows `t` lacks keep `base`'s.
+///
+/// # Safety
+/// As for [`mirror`].
+unsafe fn from_mirror<T, S: ParamSet, const N: usize>(t: &T, mut base: S) -> S {
+    // SAFETY: as in `mirror`; the fields are initialised.
+    let v = unsafe { core::ptr::from_ref(t).cast::<[f64; N]>().read() };
+    base.set_values(&v);
+    base
+}
+
+impl ArcGains {
+    pub(crate) fn from_core(g: &ctl::ArcGains) -> Self {
+        // SAFETY: #[repr(C)], every field f64 (size checked above).
+        unsafe { mirror::<_, _, GAINS_N>(g) }
+    }
+
+    pub(crate) fn to_core(self) -> ctl::ArcGains {
+        // SAFETY: as in `from_core`.
+        unsafe { from_mirror::<_, _, GAINS_N>(&self, ctl::ArcGains::default()) }
+    }
+}
+
+impl ArcOuterGains {
+    pub(crate) fn from_core(o: &ctl::OuterPidGains) -> Self {
+        // SAFETY: #[repr(C)], every field f64 (size checked above).
+        unsafe { mirror::<_, _, OUTER_N>(o) }
+    }
+
+    pub(crate) fn to_core(self) -> ctl::OuterPidGains {
+        // SAFETY: as in `from_core`.
+        unsafe { from_mirror::<_, _, OUTER_N>(&self, ctl::OuterPidGains::default()) }
+    }
+}
+
+impl ArcSafety {
+    pub(crate) fn from_core(c: &SafetyConfig) -> Self {
+        Self {
+            land_detector: u32::from(c.land_detector),
+            // SAFETY: #[repr(C)], the fields before `land_detector` are f64 (its offset is
+            // SAFETY_N * 8).
+            ..unsafe { mirror::<_, _, SAFETY_N>(c) }
+        }
+    }
+
+    pub(crate) fn to_core(self) -> Res<SafetyConfig> {
+        let land_detector = match self.land_detector {
+            0 => false,
+            1 => true,
+            _ => return Err(ARC_ERR_INVALID),
+        };
+        let base = SafetyConfig {
+            land_detector,
+            ..SafetyConfig::default()
+        };
+        // SAFETY: as in `from_core`.
+        Ok(unsafe { from_mirror::<_, _, SAFETY_N>(&self, base) })
+    }
+}
+
+impl ArcConfig {
+    pub(crate) fn from_core(c: &ctl::ArcConfig) -> Self {
+        Self {
+            gains: ArcGains::from_core(&c.gains),
+            outer: ArcOuterGains::from_core(&c.outer),
+            bounds: ArcBounds {
+                theta_min: c.theta_min,
+                theta_max: c.theta_max,
+                theta0: c.theta0,
+            },
+            g: c.g,
+            safety: ArcSafety::from_core(&c.safety),
+        }
+    }
+
+    /// The core's configuration (not yet validated; `ArcController::new` does that).
+    pub(crate) fn to_core(self) -> Res<ctl::ArcConfig> {
+        Ok(ctl::ArcConfig {
+            gains: self.gains.to_core(),
+            outer: self.outer.to_core(),
+            theta_min: self.bounds.theta_min,
+            theta_max: self.bounds.theta_max,
+            theta0: self.bounds.theta0,
+            g: self.g,
+            safety: self.safety.to_core()?,
+        })
+    }
+}
+
+impl ArcMeasurement {
+    pub(crate) fn to_core(self) -> Measurement {
+        Measurement {
+            position: self.position,
+            velocity: self.velocity,
+            euler: self.euler,
+            body_rates: self.body_rates,
+        }
+    }
+}
+
+impl ArcReference {
+    pub(crate) fn from_core(r: &ReferenceSample) -> Self {
+        Self {
+            x: r.x,
+            y: r.y,
+            z: r.z,
+            psi: r.psi,
+        }
+    }
+
+    pub(crate) fn to_core(self) -> ReferenceSample {
+        ReferenceSample {
+            x: self.x,
+            y: self.y,
+            z: self.z,
+            psi: self.psi,
+        }
+    }
+}
+
+impl ArcStatus {
+    pub(crate) fn from_core(s: &ctl::ArcStatus) -> Self {
+        let e = &s.errors;
+        let [t1, t2, t3, t4] = s.terms;
+        Self {
+            theta_hat: s.theta_hat,
+            errors: [e.e1, e.e2, e.e5, e.e6, e.e9, e.e10, e.e11, e.e12],
+            position_error: e.position,
+            desired_tilt: s.desired_tilt,
+            desired_tilt_rate: s.desired_tilt_rate,
+            alpha: s.alpha,
+            alpha_dot: s.alpha_dot,
+            model: [t1.model, t2.model, t3.model, t4.model],
+            stabilizing: [
+                t1.stabilizing,
+                t2.stabilizing,
+                t3.stabilizing,
+                t4.stabilizing,
+            ],
+            robust: [t1.robust, t2.robust, t3.robust, t4.robust],
+            u: s.u,
+            u_applied: s.u_applied,
+            w: s.w,
+            flags: s.flags,
+            reserved: 0,
+        }
+    }
+}
+
+impl ArcProfile {
+    pub(crate) fn to_core(self) -> Res<Profile> {
+        let mut p = Profile::constant(self.initial).map_err(invalid)?;
+        let n = usize::try_from(self.count).map_err(invalid)?;
+        let items = self.items.get(..n).ok_or(ARC_ERR_INVALID)?;
+        for sp in items {
+            let sp = match sp.kind {
+                ARC_SETPOINT_STEP => Setpoint::Step {
+                    at: sp.at,
+                    to: sp.to,
+                },
+                ARC_SETPOINT_RAMP => Setpoint::Ramp {
+                    at: sp.at,
+                    to: sp.to,
+                    rate: sp.rate,
+                },
+                _ => return Err(ARC_ERR_INVALID),
+            };
+            p.push(sp).map_err(invalid)?;
+        }
+        Ok(p)
+    }
+}

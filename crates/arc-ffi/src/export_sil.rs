@@ -1,0 +1,202 @@
+//! Exported: the plant and the reference, for software-in-the-loop tests.
+
+use super::*;
+
+/// A plant for `vehicle` (validated) taking `substeps` (≥ 1) RK4 steps per `arc_plant_step`,
+/// with the floor at z = 0, no payload, no disturbance and healthy rotors, in the caller's block
+/// (`arc_plant_size()` bytes aligned to `arc_plant_align()`); its handle goes to `*out`.
+///
+/// # Safety
+/// As for `arc_controller_init`, with `vehicle` null or readable.
+#[no_mangle]
+pub unsafe extern "C" fn arc_plant_init(
+    mem: *mut c_void,
+    mem_size: usize,
+    vehicle: *const ArcVehicle,
+    substeps: u32,
+    out: *mut *mut ArcPlant,
+) -> i32 {
+    // SAFETY: the caller's contract.
+    code((|| unsafe {
+        let v = read_in(vehicle)?.to_core()?;
+        let p = Plant::new(v, substeps).map_err(invalid);
+        init_slot(mem, mem_size, MAGIC_PLANT, p, out)
+    })())
+}
+
+/// Attach (or replace) a point-mass payload of `mass` kg (≥ 0) at body offset
+/// (`offset_x`, `offset_y`, `offset_z`) m from the vehicle's centre of mass.
+///
+/// # Safety
+/// `p` is null or a handle from `arc_plant_init`, not used by another thread meanwhile.
+#[no_mangle]
+pub unsafe extern "C" fn arc_plant_attach_payload(
+    p: *mut ArcPlant,
+    mass: f64,
+    offset_x: f64,
+    offset_y: f64,
+    offset_z: f64,
+) -> i32 {
+    // SAFETY: the caller's contract.
+    code((|| unsafe {
+        let plant = slot::<Plant, _>(p, MAGIC_PLANT)?;
+        let payload = Payload::new(mass, [offset_x, offset_y, offset_z]).map_err(invalid)?;
+        plant.attach(payload);
+        Ok(ARC_OK)
+    })())
+}
+
+/// Release the payload, if any.
+///
+/// # Safety
+/// As for `arc_plant_attach_payload`.
+#[no_mangle]
+pub unsafe extern "C" fn arc_plant_release_payload(p: *mut ArcPlant) -> i32 {
+    // SAFETY: the caller's contract.
+    code((|| unsafe {
+        slot::<Plant, _>(p, MAGIC_PLANT)?.release();
+        Ok(ARC_OK)
+    })())
+}
+
+/// Advance `*state_in` by `dt` s with the commands `*w` held (clipped to [0, 1]) into
+/// `*state_out` (which may be the same struct). `ARC_ERR_INVALID` for a non-finite state or
+/// command or dt not finite and > 0.
+///
+/// # Safety
+/// `p` as for `arc_plant_attach_payload`; `state_in` and `w` null or readable; `state_out`
+/// null or writable.
+#[no_mangle]
+pub unsafe extern "C" fn arc_plant_step(
+    p: *mut ArcPlant,
+    state_in: *const ArcState,
+    w: *const ArcCommands,
+    dt: f64,
+    state_out: *mut ArcState,
+) -> i32 {
+    // SAFETY: the caller's contract.
+    code((|| unsafe {
+        let plant = slot::<Plant, _>(p, MAGIC_PLANT)?;
+        let s = read_in(state_in)?;
+        let w = read_in(w)?;
+        check(state_out.cast_const())?;
+        let next = plant.step(&s.s, &w.w, dt).map_err(invalid)?;
+        state_out.write(ArcState { s: next });
+        Ok(ARC_OK)
+    })())
+}
+
+/// The measurement an ideal sensor gives of a plant state.
+///
+/// # Safety
+/// `state` null or readable, `out` null or writable.
+#[no_mangle]
+pub unsafe extern "C" fn arc_measurement_from_state(
+    state: *const ArcState,
+    out: *mut ArcMeasurement,
+) -> i32 {
+    // SAFETY: the caller's contract.
+    code((|| unsafe {
+        let s = read_in(state)?;
+        check(out.cast_const())?;
+        let m = Measurement::from_state(&s.s);
+        out.write(ArcMeasurement {
+            position: m.position,
+            velocity: m.velocity,
+            euler: m.euler,
+            body_rates: m.body_rates,
+        });
+        Ok(ARC_OK)
+    })())
+}
+
+/// A reference generator: the four profiles, each through its own 8th-order prefilter of
+/// bandwidth `omega` rad/s, sampled every `dt` s (ω·dt ≤ 2), starting at rest at t = 0, in the
+/// caller's block (`arc_reference_size()` bytes aligned to `arc_reference_align()`).
+///
+/// # Safety
+/// As for `arc_controller_init`, with `profiles` null or readable.
+#[no_mangle]
+pub unsafe extern "C" fn arc_reference_init(
+    mem: *mut c_void,
+    mem_size: usize,
+    profiles: *const ArcProfiles,
+    omega: f64,
+    dt: f64,
+    out: *mut *mut ArcReferenceGenerator,
+) -> i32 {
+    // SAFETY: the caller's contract.
+    code((|| unsafe {
+        let p = read_in(profiles)?;
+        let built = (|| {
+            let ps = [
+                p.x.to_core()?,
+                p.y.to_core()?,
+                p.z.to_core()?,
+                p.psi.to_core()?,
+            ];
+            ReferenceGenerator::new(ps, omega, dt).map_err(invalid)
+        })();
+        init_slot(mem, mem_size, MAGIC_REFERENCE, built, out)
+    })())
+}
+
+/// The filtered reference at the current sample into `*out`.
+///
+/// # Safety
+/// `r` null or a handle from `arc_reference_init` not used by another thread meanwhile; `out`
+/// null or writable.
+#[no_mangle]
+pub unsafe extern "C" fn arc_reference_sample(
+    r: *mut ArcReferenceGenerator,
+    out: *mut ArcReference,
+) -> i32 {
+    // SAFETY: the caller's contract.
+    code((|| unsafe {
+        let g = slot::<ReferenceGenerator, _>(r, MAGIC_REFERENCE)?;
+        check(out.cast_const())?;
+        out.write(ArcReference::from_core(&g.sample()));
+        Ok(ARC_OK)
+    })())
+}
+
+/// Advance the reference by one sample (dt).
+///
+/// # Safety
+/// As for `arc_reference_sample`.
+#[no_mangle]
+pub unsafe extern "C" fn arc_reference_advance(r: *mut ArcReferenceGenerator) -> i32 {
+    // SAFETY: the caller's contract.
+    code((|| unsafe {
+        slot::<ReferenceGenerator, _>(r, MAGIC_REFERENCE)?.advance();
+        Ok(ARC_OK)
+    })())
+}
+
+/// Back to t = 0 with the filters at rest.
+///
+/// # Safety
+/// As for `arc_reference_sample`.
+#[no_mangle]
+pub unsafe extern "C" fn arc_reference_reset(r: *mut ArcReferenceGenerator) -> i32 {
+    // SAFETY: the caller's contract.
+    code((|| unsafe {
+        slot::<ReferenceGenerator, _>(r, MAGIC_REFERENCE)?.reset();
+        Ok(ARC_OK)
+    })())
+}
+
+/// The time of the current sample (s) into `*out`.
+///
+/// # Safety
+/// As for `arc_reference_sample`.
+#[no_mangle]
+pub unsafe extern "C" fn arc_reference_time(r: *mut ArcReferenceGenerator, out: *mut f64) -> i32 {
+    // SAFETY: the caller's contract.
+    code((|| unsafe {
+        let g = slot::<ReferenceGenerator, _>(r, MAGIC_REFERENCE)?;
+        check(out.cast_const())?;
+        out.write(g.time());
+        Ok(ARC_OK)
+    })())
+}

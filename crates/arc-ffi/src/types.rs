@@ -1,0 +1,269 @@
+//! The `#[repr(C)]` types of the ABI and the opaque handles.
+
+use super::*;
+
+/// Physical parameters of a quadrotor (plus configuration, arc-core's `Vehicle`).
+#[repr(C)]
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct ArcVehicle {
+    /// Mass (kg).
+    pub mass: f64,
+    /// Inertia about the centre of mass in the body frame, row-major (kg m²), symmetric
+    /// positive definite.
+    pub inertia: [f64; 9],
+    /// Thrust of one rotor at full command (N).
+    pub ct: f64,
+    /// Reaction torque of one rotor at full command (N m).
+    pub cq: f64,
+    /// Distance from the centre of mass to each rotor (m).
+    pub arm: f64,
+    /// Gravitational acceleration (m/s²).
+    pub g: f64,
+}
+
+/// The inner-loop gains (Table I of the paper): k and ε finite and > 0, Γ finite and ≥ 0.
+#[repr(C)]
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct ArcGains {
+    /// Altitude: α2 = ż_d − k1 e1.
+    pub k1: f64,
+    /// Altitude: gain on e2.
+    pub k2: f64,
+    /// Altitude robust term ε1.
+    pub eps1: f64,
+    /// Altitude adaptation rate Γ1 (0 turns adaptation off).
+    pub gamma1: f64,
+    /// Roll: α6 = ẋ5d − k5 e5.
+    pub k5: f64,
+    /// Roll: gain on e6.
+    pub k6: f64,
+    /// Roll robust term ε2.
+    pub eps2: f64,
+    /// Roll adaptation rate Γ2.
+    pub gamma2: f64,
+    /// Pitch: α10 = ẋ9d − k9 e9.
+    pub k9: f64,
+    /// Pitch: gain on e10.
+    pub k10: f64,
+    /// Pitch robust term ε3.
+    pub eps3: f64,
+    /// Pitch adaptation rate Γ3.
+    pub gamma3: f64,
+    /// Yaw: α12 = ψ̇_d − k11 e11.
+    pub k11: f64,
+    /// Yaw: gain on e12.
+    pub k12: f64,
+    /// Yaw robust term ε4.
+    pub eps4: f64,
+    /// Yaw adaptation rate Γ4.
+    pub gamma4: f64,
+}
+
+/// The outer position loop (PID on x and y giving desired pitch and roll).
+#[repr(C)]
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct ArcOuterGains {
+    /// Proportional gain (rad/m), > 0.
+    pub kp: f64,
+    /// Integral gain (rad/(m s)), ≥ 0.
+    pub ki: f64,
+    /// Derivative gain (rad s/m), > 0.
+    pub kd: f64,
+    /// Largest desired roll or pitch (rad), in (0, π/2).
+    pub tilt_max: f64,
+    /// Largest |ki σ| the integral may contribute (rad), ≥ 0.
+    pub integral_limit: f64,
+}
+
+/// The parameter box of θ = [cT/m, cT d/Ixx, cT d/Iyy, cQ/Izz] and the initial estimates:
+/// 0 < theta_min < theta_max, theta_min ≤ theta0 ≤ theta_max.
+#[repr(C)]
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct ArcBounds {
+    /// Lower bounds θ_min.
+    pub theta_min: [f64; 4],
+    /// Upper bounds θ_max.
+    pub theta_max: [f64; 4],
+    /// Initial estimates θ̂(0).
+    pub theta0: [f64; 4],
+}
+
+/// The failsafe supervisor in front of the laws and its land detector (arc-core's
+/// `SafetyConfig`; crates/arc-core/src/control/supervisor.rs documents the behaviour).
+#[repr(C)]
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct ArcSafety {
+    /// How long a held measurement (or command) stands in for a missing one (s), > 0.
+    pub hold_timeout: f64,
+    /// Downward acceleration of the failsafe descent: thrust below hover (m/s²), ≥ 0.
+    pub descent_accel: f64,
+    /// Vertical speed below which the vehicle may be landed (m/s), > 0.
+    pub land_speed: f64,
+    /// Height above the ground below which the vehicle (and the reference) count as down (m), > 0.
+    pub land_height: f64,
+    /// How long the landed conditions must hold (s), ≥ 0.
+    pub land_time: f64,
+    /// Height of the ground in the measurement's frame (m).
+    pub ground_z: f64,
+    /// 1 if the land detector runs, 0 if not.
+    pub land_detector: u32,
+    /// Always 0.
+    pub reserved: u32,
+}
+
+/// Everything a controller is built from.
+#[repr(C)]
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct ArcConfig {
+    /// Inner-loop gains.
+    pub gains: ArcGains,
+    /// Outer position loop.
+    pub outer: ArcOuterGains,
+    /// Parameter box and initial estimates.
+    pub bounds: ArcBounds,
+    /// Gravity used by the laws (m/s²), > 0.
+    pub g: f64,
+    /// The failsafe supervisor and the land detector.
+    pub safety: ArcSafety,
+}
+
+/// What the controller reads each period: position and velocity in the inertial frame (z up),
+/// Z-X-Y Euler angles, body rates.
+#[repr(C)]
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct ArcMeasurement {
+    /// [x, y, z] (m).
+    pub position: [f64; 3],
+    /// [vx, vy, vz] (m/s).
+    pub velocity: [f64; 3],
+    /// [φ, θ, ψ] roll, pitch, yaw (rad).
+    pub euler: [f64; 3],
+    /// [p, q, r] (rad/s).
+    pub body_rates: [f64; 3],
+}
+
+/// The reference at one control instant: each channel's value and its first three time
+/// derivatives, e.g. z = [z_d, ż_d, z̈_d, z⃛_d].
+#[repr(C)]
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct ArcReference {
+    /// x_d and derivatives (m, m/s, m/s², m/s³).
+    pub x: [f64; 4],
+    /// y_d and derivatives.
+    pub y: [f64; 4],
+    /// z_d and derivatives.
+    pub z: [f64; 4],
+    /// ψ_d and derivatives (rad, rad/s, ...).
+    pub psi: [f64; 4],
+}
+
+/// Four normalised rotor commands w ∈ [0, 1] (thrust = cT w²).
+#[repr(C)]
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct ArcCommands {
+    /// Rotors 1..4.
+    pub w: [f64; 4],
+}
+
+/// A snapshot of the controller's last period.
+#[repr(C)]
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct ArcStatus {
+    /// θ̂ after the period's update.
+    pub theta_hat: [f64; 4],
+    /// Backstepping errors [e1, e2, e5, e6, e9, e10, e11, e12] (z − z_d, ż − α2, φ − φ_d, ...).
+    pub errors: [f64; 8],
+    /// Heading-frame position errors [e_xh, e_yh] of the outer loop (m).
+    pub position_error: [f64; 2],
+    /// Desired roll and pitch from the outer loop (rad).
+    pub desired_tilt: [f64; 2],
+    /// Their rates (rad/s).
+    pub desired_tilt_rate: [f64; 2],
+    /// Virtual controls [α2, α6, α10, α12].
+    pub alpha: [f64; 4],
+    /// Their derivatives.
+    pub alpha_dot: [f64; 4],
+    /// Model compensation u_a of each channel (w² units).
+    pub model: [f64; 4],
+    /// Stabilising feedback of each channel.
+    pub stabilizing: [f64; 4],
+    /// Robust feedback of each channel.
+    pub robust: [f64; 4],
+    /// Virtual inputs asked for, u (w² units).
+    pub u: [f64; 4],
+    /// Virtual inputs realised after saturation.
+    pub u_applied: [f64; 4],
+    /// Rotor commands sent.
+    pub w: [f64; 4],
+    /// `ARC_FLAG_*` bits.
+    pub flags: u32,
+    /// Always 0.
+    pub reserved: u32,
+}
+
+/// A plant state [x, y, z, vx, vy, vz, φ, θ, ψ, p, q, r].
+#[repr(C)]
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct ArcState {
+    /// The twelve components.
+    pub s: [f64; 12],
+}
+
+/// One change of a reference channel's setpoint.
+#[repr(C)]
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct ArcSetpoint {
+    /// `ARC_SETPOINT_STEP` or `ARC_SETPOINT_RAMP`.
+    pub kind: u32,
+    /// Always 0.
+    pub reserved: u32,
+    /// Time of the change (s); times must not decrease along a profile.
+    pub at: f64,
+    /// New (step) or target (ramp) value.
+    pub to: f64,
+    /// Ramp slope (units/s, > 0); ignored for a step.
+    pub rate: f64,
+}
+
+/// A setpoint profile: an initial value and up to `ARC_MAX_SETPOINTS` changes.
+#[repr(C)]
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct ArcProfile {
+    /// Value before any change.
+    pub initial: f64,
+    /// How many entries of `items` are used.
+    pub count: u32,
+    /// Always 0.
+    pub reserved: u32,
+    /// The changes, in time order.
+    pub items: [ArcSetpoint; ARC_MAX_SETPOINTS],
+}
+
+/// The four profiles of a reference generator.
+#[repr(C)]
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct ArcProfiles {
+    /// x (m).
+    pub x: ArcProfile,
+    /// y (m).
+    pub y: ArcProfile,
+    /// z (m).
+    pub z: ArcProfile,
+    /// ψ (rad).
+    pub psi: ArcProfile,
+}
+
+/// An ARC controller in caller memory (opaque; its handle is the address of that memory).
+pub struct ArcController {
+    _opaque: [u8; 0],
+}
+
+/// A simulated plant in caller memory (opaque), for software-in-the-loop tests.
+pub struct ArcPlant {
+    _opaque: [u8; 0],
+}
+
+/// A reference generator (setpoints through the 8th-order prefilter) in caller memory (opaque).
+pub struct ArcReferenceGenerator {
+    _opaque: [u8; 0],
+}
