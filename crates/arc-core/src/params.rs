@@ -24,6 +24,11 @@ pub enum Check {
     Positive,
     /// Finite and ≥ 0.
     NonNegative,
+    /// Finite, > 0 and ≤ `max`.
+    PositiveAtMost {
+        /// Inclusive upper bound.
+        max: f64,
+    },
     /// Finite and strictly between `min` and `max`.
     Open {
         /// Exclusive lower bound.
@@ -40,6 +45,19 @@ impl Check {
             Check::Finite => finite(field, value),
             Check::Positive => positive(field, value),
             Check::NonNegative => non_negative(field, value),
+            Check::PositiveAtMost { max } => {
+                let v = positive(field, value)?;
+                if v <= max {
+                    Ok(v)
+                } else {
+                    Err(Error::OutOfRange {
+                        field,
+                        value: v,
+                        min: 0.0,
+                        max,
+                    })
+                }
+            }
             Check::Open { min, max } => {
                 let v = finite(field, value)?;
                 if v > min && v < max {
@@ -60,15 +78,15 @@ impl Check {
     pub fn min(self) -> Option<f64> {
         match self {
             Check::Finite => None,
-            Check::Positive | Check::NonNegative => Some(0.0),
+            Check::Positive | Check::NonNegative | Check::PositiveAtMost { .. } => Some(0.0),
             Check::Open { min, .. } => Some(min),
         }
     }
 
-    /// The largest allowed value (exclusive), if bounded above.
+    /// The largest allowed value (exclusive for `Open`), if bounded above.
     pub fn max(self) -> Option<f64> {
         match self {
-            Check::Open { max, .. } => Some(max),
+            Check::Open { max, .. } | Check::PositiveAtMost { max } => Some(max),
             _ => None,
         }
     }
@@ -441,6 +459,29 @@ mod tests {
                 max: 1.0
             })
         );
+    }
+
+    #[test]
+    fn positive_at_most_includes_its_bound() {
+        let c = Check::PositiveAtMost { max: 1.0 };
+        assert_eq!(c.apply("f", 1.0), Ok(1.0));
+        assert_eq!(
+            c.apply("f", 0.0),
+            Err(Error::NotPositive {
+                field: "f",
+                value: 0.0
+            })
+        );
+        assert_eq!(
+            c.apply("f", 1.5),
+            Err(Error::OutOfRange {
+                field: "f",
+                value: 1.5,
+                min: 0.0,
+                max: 1.0
+            })
+        );
+        assert_eq!((c.min(), c.max()), (Some(0.0), Some(1.0)));
     }
 
     #[test]

@@ -27,10 +27,15 @@ fn config_err(e: arc_core::Error) -> PyErr {
     }
 }
 
+/// The public names of a table, in its order.
+pub fn table_names(params: &[ParamInfo]) -> Vec<&'static str> {
+    params.iter().map(|p| p.name).collect()
+}
+
 /// The names a controller accepts, in the order of its dict: the safety table,
 /// `land_detector`, the law's own table, the outer loop's table, then `tail`.
 fn controller_params(law: &[ParamInfo], tail: &[&'static str]) -> Vec<&'static str> {
-    let mut names: Vec<&'static str> = SafetyConfig::PARAMS.iter().map(|p| p.name).collect();
+    let mut names = table_names(SafetyConfig::PARAMS);
     names.push("land_detector");
     names.extend(law.iter().chain(OuterPidGains::PARAMS).map(|p| p.name));
     names.extend_from_slice(tail);

@@ -22,7 +22,7 @@ use arc_core::sim::{AnyController, Flight, Observer, Sample};
 use arc_core::{Disturbance, Payload, Plant};
 
 use crate::arrays::vector;
-use crate::control::{arc_config, pid_config, put_slot, set_slot};
+use crate::control::{arc_config, pid_config, put_slot, set_slot, table_names};
 use crate::errors::{param, param_at, ParameterError};
 use crate::vehicle::PyVehicle;
 
@@ -288,11 +288,11 @@ pub fn parse_spec(spec: &Bound<'_, PyDict>) -> PyResult<FlightSpec> {
             let l = l
                 .cast::<PyDict>()
                 .map_err(|_| PyTypeError::new_err("limits must be a dict"))?;
-            unknown_keys(l, &OutcomeLimits::NAMES, "limits")?;
+            unknown_keys(l, &table_names(OutcomeLimits::PARAMS), "limits")?;
             for (k, v) in l.iter() {
                 let key: String = k.extract()?;
-                if let Some(slot) = mc.limits.get_mut(&key) {
-                    *slot = f64_of(&v, &key)?;
+                if let Some(slot) = mc.limits.param_mut(&key) {
+                    set_slot(slot, &v, &key, f64_of)?;
                 }
             }
         }
@@ -484,10 +484,10 @@ pub fn sensing_defaults(py: Python<'_>) -> PyResult<Bound<'_, PyDict>> {
 #[pyfunction]
 pub fn outcome_limits(py: Python<'_>) -> PyResult<Bound<'_, PyDict>> {
     let d = PyDict::new(py);
-    let mut l = OutcomeLimits::default();
-    for k in OutcomeLimits::NAMES {
-        if let Some(v) = l.get_mut(k) {
-            d.set_item(k, *v)?;
+    let l = OutcomeLimits::default();
+    for p in OutcomeLimits::PARAMS {
+        if let Some(v) = l.param(p.name) {
+            put_slot(&d, p.name, v)?;
         }
     }
     Ok(d)

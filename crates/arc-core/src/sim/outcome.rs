@@ -9,7 +9,6 @@
 //! it was built not to handle.
 
 use crate::control::flags::INPUT_REJECTED;
-use crate::error::{positive, Error};
 use crate::math::{abs, max};
 use crate::state::{State, PHI, THETA, VZ, X, Y, Z};
 
@@ -68,83 +67,26 @@ impl Outcome {
 /// altitude.
 pub const AIRBORNE_REFERENCE: f64 = 0.05;
 
-/// The limits that decide an outcome. Each is a scenario parameter; docs/experiment.md says why
-/// each default is where it is.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct OutcomeLimits {
-    /// Largest distance from the filtered reference position (m).
-    pub flyaway_distance: f64,
-    /// Largest tilt max(|φ|, |θ|) (rad).
-    pub max_tilt: f64,
-    /// Largest vertical speed at touchdown while the reference is airborne (m/s).
-    pub crash_speed: f64,
-    /// Largest tilt at touchdown while the reference is airborne (rad).
-    pub crash_tilt: f64,
-    /// A reference at least this high (m) asks the vehicle to be off the floor.
-    pub grounded_height: f64,
-    /// How long (s) the vehicle may stay below half the height asked before it is grounded.
-    pub grounded_time: f64,
-    /// Largest fraction of the flight's control periods with their input rejected.
-    pub max_rejected_fraction: f64,
-}
-
-impl Default for OutcomeLimits {
-    fn default() -> Self {
-        Self {
-            flyaway_distance: 2.0,
-            max_tilt: 1.0,
-            crash_speed: 1.0,
-            crash_tilt: 0.5,
-            grounded_height: 0.3,
-            grounded_time: 2.0,
-            max_rejected_fraction: 0.01,
-        }
-    }
-}
-
-impl OutcomeLimits {
-    /// The parameter names, as a scenario spells them.
-    pub const NAMES: [&'static str; 7] = [
-        "flyaway_distance",
-        "max_tilt",
-        "crash_speed",
-        "crash_tilt",
-        "grounded_height",
-        "grounded_time",
-        "max_rejected_fraction",
-    ];
-
-    /// The limit of that name.
-    pub fn get_mut(&mut self, name: &str) -> Option<&mut f64> {
-        Some(match name {
-            "flyaway_distance" => &mut self.flyaway_distance,
-            "max_tilt" => &mut self.max_tilt,
-            "crash_speed" => &mut self.crash_speed,
-            "crash_tilt" => &mut self.crash_tilt,
-            "grounded_height" => &mut self.grounded_height,
-            "grounded_time" => &mut self.grounded_time,
-            "max_rejected_fraction" => &mut self.max_rejected_fraction,
-            _ => return None,
-        })
-    }
-
-    /// Every limit finite and > 0; the rejected fraction at most 1.
-    pub fn validate(&self) -> Result<(), Error> {
-        let mut c = *self;
-        for name in Self::NAMES {
-            if let Some(v) = c.get_mut(name) {
-                positive(name, *v)?;
-            }
-        }
-        if self.max_rejected_fraction > 1.0 {
-            return Err(Error::OutOfRange {
-                field: "max_rejected_fraction",
-                value: self.max_rejected_fraction,
-                min: 0.0,
-                max: 1.0,
-            });
-        }
-        Ok(())
+crate::param_set! {
+    /// The limits that decide an outcome. Each is a scenario parameter; docs/experiment.md says
+    /// why each default is where it is. Every limit finite and > 0; the rejected fraction at
+    /// most 1.
+    #[derive(Debug, Clone, Copy, PartialEq)]
+    pub struct OutcomeLimits (names "", errors "") {
+        /// Largest distance from the filtered reference position (m).
+        flyaway_distance: f64 = 2.0, Positive, "m";
+        /// Largest tilt max(|φ|, |θ|) (rad).
+        max_tilt: f64 = 1.0, Positive, "rad";
+        /// Largest vertical speed at touchdown while the reference is airborne (m/s).
+        crash_speed: f64 = 1.0, Positive, "m/s";
+        /// Largest tilt at touchdown while the reference is airborne (rad).
+        crash_tilt: f64 = 0.5, Positive, "rad";
+        /// A reference at least this high (m) asks the vehicle to be off the floor.
+        grounded_height: f64 = 0.3, Positive, "m";
+        /// How long (s) the vehicle may stay below half the height asked before it is grounded.
+        grounded_time: f64 = 2.0, Positive, "s";
+        /// Largest fraction of the flight's control periods with their input rejected.
+        max_rejected_fraction: f64 = 0.01, PositiveAtMost { max: 1.0 }, "1";
     }
 }
 
@@ -293,6 +235,7 @@ impl OutcomeJudge {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::error::Error;
 
     fn hover(z: f64) -> State {
         let mut s = [0.0; 12];
@@ -303,10 +246,10 @@ mod tests {
     #[test]
     fn every_name_has_a_slot() {
         let mut l = OutcomeLimits::default();
-        for n in OutcomeLimits::NAMES {
-            assert!(l.get_mut(n).is_some(), "{n}");
+        for p in OutcomeLimits::PARAMS {
+            assert!(l.param_mut(p.name).is_some(), "{}", p.name);
         }
-        assert!(l.get_mut("nope").is_none());
+        assert!(l.param_mut("nope").is_none());
     }
 
     #[test]
