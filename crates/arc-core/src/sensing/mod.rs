@@ -13,6 +13,7 @@
 //! bits on every platform.
 
 pub mod attitude;
+pub mod translational;
 
 use nalgebra::Vector3;
 
