@@ -8,6 +8,7 @@ mod arrays;
 mod control;
 mod design;
 mod errors;
+mod estimator;
 mod flight;
 mod plant;
 mod sweep;
@@ -24,6 +25,8 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<vehicle::PyPayload>()?;
     m.add_class::<plant::PyPlant>()?;
     m.add_class::<control::PyArcController>()?;
+    m.add_class::<estimator::PyTranslationalEstimator>()?;
+    m.add_function(wrap_pyfunction!(estimator::estimator_defaults, m)?)?;
     m.add_function(wrap_pyfunction!(control::arc_defaults, m)?)?;
     m.add_function(wrap_pyfunction!(control::pid_defaults, m)?)?;
     m.add_function(wrap_pyfunction!(design::outer_triple_pole, m)?)?;
