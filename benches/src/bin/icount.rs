@@ -5,7 +5,8 @@
 //! the process start.
 //!
 //! Usage: `icount <case>` with case one of `arc_step`, `arc_step_maneuver`, `closed_loop_step`,
-//! `closed_loop_step_maneuver`, `closed_loop_step_sensing`, `prefilter_update`, `rk4_step`;
+//! `closed_loop_step_maneuver`, `closed_loop_step_sensing`, `estimator_step`, `prefilter_update`,
+//! `rk4_step`;
 //! prints the function to collect in and the number of calls it makes, so the script divides
 //! the collected count by it. Without valgrind it just runs (a smoke test).
 
@@ -18,6 +19,7 @@ use arc_benches::{
 };
 use arc_core::control::ArcController;
 use arc_core::reference::Prefilter;
+use arc_core::sensing::translational::{EstimatorConfig, TranslationalEstimator};
 use arc_core::sim::{AnyController, Flight};
 use arc_core::{Plant, Vehicle};
 
@@ -75,6 +77,40 @@ fn run(case: &str) -> Option<bool> {
         "closed_loop_step" => periods(paper_flight_at(T0)),
         "closed_loop_step_maneuver" => periods(maneuver_flight_at(T_MANEUVER)),
         "closed_loop_step_sensing" => periods(paper_flight_sensing_at(T0)),
+        "estimator_step" => {
+            // One period of the translational estimator: predict, and a frame every 10th
+            // period (100 Hz at 1 kHz), 10 ms late; converged first on a slow circle, whose
+            // samples are computed before the measured stretch.
+            let mut f = TranslationalEstimator::new(EstimatorConfig::default(), DT).ok()?;
+            let on_circle = |k: u64| {
+                let t = k as f64 * DT;
+                [0.5 * t.cos(), 0.5 * t.sin(), 1.0]
+            };
+            let circle = |k: u64| {
+                let t = k as f64 * DT;
+                let a = [-0.5 * t.cos(), -0.5 * t.sin(), 0.0];
+                let frame = (k % 10 == 0 && k >= 10).then(|| on_circle(k - 10));
+                (a, frame)
+            };
+            let samples: Vec<_> = (0..5_000 + N).map(circle).collect();
+            let (warm, measured) = samples.split_at(5_000);
+            let step = |f: &mut TranslationalEstimator,
+                        (a, frame): &([f64; 3], Option<[f64; 3]>)| {
+                f.predict(black_box(*a));
+                if let Some(z) = frame {
+                    f.correct(black_box(*z));
+                }
+            };
+            for s in warm {
+                step(&mut f, s);
+            }
+            icount_measured(&mut || {
+                for s in measured {
+                    step(&mut f, s);
+                }
+            });
+            f.status().fused > 400 && f.position().iter().all(|v| v.is_finite())
+        }
         "prefilter_update" => {
             let mut p = Prefilter::new(4.0, DT).ok()?;
             p.reset(0.0);
@@ -125,7 +161,8 @@ fn main() -> ExitCode {
         None => {
             eprintln!(
                 "usage: icount arc_step|arc_step_maneuver|closed_loop_step|\
-                 closed_loop_step_maneuver|closed_loop_step_sensing|prefilter_update|rk4_step"
+                 closed_loop_step_maneuver|closed_loop_step_sensing|estimator_step|prefilter_update|\
+                 rk4_step"
             );
             ExitCode::from(2)
         }
