@@ -10,6 +10,7 @@ use pyo3::types::PyDict;
 use arc_core::sensing::translational::{EstimatorConfig, TranslationalEstimator};
 
 use crate::arrays::{arg_dt, real, vector};
+use crate::control::{put_slot, set_slot, table_names};
 use crate::errors::{param, ParameterError, ShapeError};
 
 /// The estimator's configuration: defaults with the dict's overrides by name, validated.
@@ -20,12 +21,12 @@ pub fn estimator_config(d: Option<&Bound<'_, PyDict>>) -> PyResult<EstimatorConf
             let key: String = k
                 .extract()
                 .map_err(|_| PyTypeError::new_err("estimator parameter names must be strings"))?;
-            match c.get_mut(&key) {
-                Some(slot) => *slot = real(&v, &key)?,
+            match c.param_mut(&key) {
+                Some(slot) => set_slot(slot, &v, &key, real)?,
                 None => {
                     return Err(ParameterError::new_err(format!(
                         "unknown estimator parameter '{key}'; expected one of: {}",
-                        EstimatorConfig::NAMES.join(", ")
+                        table_names(EstimatorConfig::PARAMS).join(", ")
                     )))
                 }
             }
@@ -39,10 +40,10 @@ pub fn estimator_config(d: Option<&Bound<'_, PyDict>>) -> PyResult<EstimatorConf
 #[pyfunction]
 pub fn estimator_defaults(py: Python<'_>) -> PyResult<Bound<'_, PyDict>> {
     let d = PyDict::new(py);
-    let mut c = EstimatorConfig::default();
-    for k in EstimatorConfig::NAMES {
-        if let Some(v) = c.get_mut(k) {
-            d.set_item(k, *v)?;
+    let c = EstimatorConfig::default();
+    for p in EstimatorConfig::PARAMS {
+        if let Some(v) = c.param(p.name) {
+            put_slot(&d, p.name, v)?;
         }
     }
     Ok(d)

@@ -36,105 +36,41 @@
 //! ultra-wideband range measurements", ICRA 2015 (the Crazyflie's kalman_core.c), and PX4
 //! EKF2's external-vision fusion (a delay buffer, innovation gates, resets). Ideas only.
 
-use crate::error::{non_negative, positive, Error};
+use crate::error::{positive, Error};
 use crate::math::max;
 
 /// Longest latency the filter compensates, in control periods (its buffer of accelerations).
 pub const MAX_DELAY_STEPS: usize = 128;
 
-/// What the filter assumes: its noise model, the frames' latency and its gate. Separate from
-/// the truth the simulator draws, so that a mis-specified filter can be studied.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct EstimatorConfig {
-    /// Accelerometer white noise the filter assumes, per sample and axis (m/s²).
-    pub accel_noise: f64,
-    /// Random walk of the accelerometer bias (m/s² per √s).
-    pub bias_walk: f64,
-    /// Motion-capture position noise the filter assumes, per coordinate (m).
-    pub position_noise: f64,
-    /// Latency of the frames the filter compensates (s): a whole number of control periods.
-    pub latency: f64,
-    /// Initial standard deviations of position (m), velocity (m/s) and bias (m/s²).
-    pub initial_position_sigma: f64,
-    /// See `initial_position_sigma`.
-    pub initial_velocity_sigma: f64,
-    /// See `initial_position_sigma`.
-    pub initial_bias_sigma: f64,
-    /// Largest normalised innovation squared of a frame (three axes) that is fused.
-    pub nis_gate: f64,
-    /// A frame the gate rejects when none was fused for this long (s) resets the filter to it.
-    pub reset_after: f64,
-}
-
-impl Default for EstimatorConfig {
-    /// Matched to the QBall2-like sensing defaults (0.05 m/s² accelerometer noise, 0.2 mm
-    /// frames 10 ms late); gate at χ²(3)'s 0.999 quantile; reset after 0.5 s of rejections.
-    fn default() -> Self {
-        Self {
-            accel_noise: 0.05,
-            bias_walk: 0.01,
-            position_noise: 2e-4,
-            latency: 0.01,
-            initial_position_sigma: 0.01,
-            initial_velocity_sigma: 1.0,
-            initial_bias_sigma: 0.2,
-            nis_gate: 16.27,
-            reset_after: 0.5,
-        }
+crate::param_set! {
+    /// What the filter assumes: its noise model, the frames' latency and its gate. Separate from
+    /// the truth the simulator draws, so that a mis-specified filter can be studied. Defaults
+    /// matched to the QBall2-like sensing (0.05 m/s² accelerometer noise, 0.2 mm frames 10 ms
+    /// late); the gate at χ²(3)'s 0.999 quantile; a reset after 0.5 s without a fused frame.
+    #[derive(Debug, Clone, Copy, PartialEq)]
+    pub struct EstimatorConfig (names "", errors "estimator.") {
+        /// Accelerometer white noise the filter assumes, per sample and axis (m/s²).
+        accel_noise: f64 = 0.05, NonNegative, "m/s²";
+        /// Random walk of the accelerometer bias (m/s² per √s).
+        bias_walk: f64 = 0.01, NonNegative, "m/s²/√s";
+        /// Motion-capture position noise the filter assumes, per coordinate (m).
+        position_noise: f64 = 2e-4, Positive, "m";
+        /// Latency of the frames the filter compensates (s): a whole number of control periods.
+        latency: f64 = 0.01, NonNegative, "s";
+        /// Initial standard deviation of the position (m).
+        initial_position_sigma: f64 = 0.01, Positive, "m";
+        /// Initial standard deviation of the velocity (m/s): the filter may start moving.
+        initial_velocity_sigma: f64 = 1.0, Positive, "m/s";
+        /// Initial standard deviation of the accelerometer bias (m/s²).
+        initial_bias_sigma: f64 = 0.2, Positive, "m/s²";
+        /// Largest normalised innovation squared of a frame (three axes) that is fused.
+        nis_gate: f64 = 16.27, Positive, "1";
+        /// A frame the gate rejects when none was fused for this long (s) resets the filter.
+        reset_after: f64 = 0.5, Positive, "s";
     }
 }
 
 impl EstimatorConfig {
-    /// The parameter names, as Python and scenario files spell them (inside `estimator`).
-    pub const NAMES: [&'static str; 9] = [
-        "accel_noise",
-        "bias_walk",
-        "position_noise",
-        "latency",
-        "initial_position_sigma",
-        "initial_velocity_sigma",
-        "initial_bias_sigma",
-        "nis_gate",
-        "reset_after",
-    ];
-
-    /// The parameter of that name.
-    pub fn get_mut(&mut self, name: &str) -> Option<&mut f64> {
-        Some(match name {
-            "accel_noise" => &mut self.accel_noise,
-            "bias_walk" => &mut self.bias_walk,
-            "position_noise" => &mut self.position_noise,
-            "latency" => &mut self.latency,
-            "initial_position_sigma" => &mut self.initial_position_sigma,
-            "initial_velocity_sigma" => &mut self.initial_velocity_sigma,
-            "initial_bias_sigma" => &mut self.initial_bias_sigma,
-            "nis_gate" => &mut self.nis_gate,
-            "reset_after" => &mut self.reset_after,
-            _ => return None,
-        })
-    }
-
-    /// Noises finite and ≥ 0 (the position noise and the initial sigmas > 0), the gate and the
-    /// reset time > 0. Errors name the field as `estimator.<name>`.
-    pub fn validate(&self) -> Result<(), Error> {
-        non_negative("estimator.accel_noise", self.accel_noise)?;
-        non_negative("estimator.bias_walk", self.bias_walk)?;
-        positive("estimator.position_noise", self.position_noise)?;
-        non_negative("estimator.latency", self.latency)?;
-        positive(
-            "estimator.initial_position_sigma",
-            self.initial_position_sigma,
-        )?;
-        positive(
-            "estimator.initial_velocity_sigma",
-            self.initial_velocity_sigma,
-        )?;
-        positive("estimator.initial_bias_sigma", self.initial_bias_sigma)?;
-        positive("estimator.nis_gate", self.nis_gate)?;
-        positive("estimator.reset_after", self.reset_after)?;
-        Ok(())
-    }
-
     /// The latency in whole control periods of `dt`, or an error naming the largest allowed.
     pub fn delay_steps(&self, dt: f64) -> Result<usize, Error> {
         let dt = positive("dt", dt)?;
@@ -520,14 +456,6 @@ mod tests {
             if k % 10 == 0 && k >= d {
                 f.correct(truth(k - d));
             }
-        }
-    }
-
-    #[test]
-    fn every_name_has_a_slot() {
-        let mut c = EstimatorConfig::default();
-        for n in EstimatorConfig::NAMES {
-            assert!(c.get_mut(n).is_some(), "{n}");
         }
     }
 
