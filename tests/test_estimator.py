@@ -154,3 +154,90 @@ def test_parameters_are_validated_where_they_enter():
         f.run(np.zeros((10, 3)), np.zeros((9, 3)))
     with pytest.raises((TypeError, ValueError), match="position"):
         f.correct([0.0, 0.0])
+
+
+# In the sensing chain ----------------------------------------------------------------------------
+
+from hypothesis import HealthCheck, given, settings  # noqa: E402
+from hypothesis import strategies as st  # noqa: E402
+
+from quadarc import scenarios  # noqa: E402
+
+
+@pytest.mark.parametrize("noise", [1e-3, 2e-3])
+@pytest.mark.parametrize("controller", ["arc", "pid"])
+def test_the_experiment_flies_on_noisy_motion_capture_with_the_estimator(controller, noise):
+    # Without the estimator both controllers fail here (docs/experiment.md); with it, the
+    # release drift stays that of 0.2 mm noise and the rotors saturate for under 0.1 s.
+    base = {"mocap_position_noise": noise}
+    sc = scenarios.get("paper-experiment", controller=controller, seed=1,
+                       sensing={**base, "estimator": {"position_noise": noise}})
+    m = quadarc.simulate(sc, log=False, warn=False).metrics
+    assert m["outcome"] == "ok"
+    assert m["saturation_time"] < 0.1
+    bare = quadarc.simulate(sc.replace(sensing=base), log=False, warn=False).metrics
+    assert bare["outcome"] != "ok"
+    clean = quadarc.simulate(scenarios.get("paper-experiment", controller=controller, seed=1,
+                                           sensing={"estimator": "kalman"}), log=False, warn=False).metrics
+    assert m["events"][1]["max_rise"] == pytest.approx(clean["events"][1]["max_rise"], abs=5e-3)
+
+
+def test_the_estimator_reaches_the_controller():
+    sc = scenarios.get("paper-experiment", controller="arc", seed=1, duration=6.0, sensing={"estimator": "kalman"})
+    r = quadarc.simulate(sc, warn=False)
+    meas, state = r.measurement, r.state
+    # The first frame (at t = 0) sets the position; from then on position and velocity track
+    # the truth (0.2 mm frames, velocity not differentiated).
+    assert np.max(np.abs(meas[0, :3] - state[0, :3])) < 1e-3 and np.all(meas[0, 3:6] == 0.0)
+    assert np.max(np.abs(meas[100:, 0:3] - state[100:, 0:3])) < 2e-3
+    assert np.max(np.abs(meas[1000:, 3:6] - state[1000:, 3:6])) < 0.05
+    same = quadarc.simulate(sc.replace(sensing={"estimator": {}}), warn=False)
+    assert np.array_equal(same.measurement, r.measurement, equal_nan=True)
+    other = quadarc.simulate(sc.replace(sensing={"estimator": "differentiator"}), warn=False)
+    assert not np.array_equal(other.measurement, r.measurement, equal_nan=True)
+
+
+def test_dropouts_still_reach_the_supervisor():
+    # 1 s without frames: the estimator coasts, but after max_frame_age the controller is told
+    # the frames are missing, holds, then descends; the flags clear when frames return.
+    sens = {"estimator": "kalman", "dropouts": [(12.0, 13.0)]}
+    sc = scenarios.get("paper-experiment", controller="arc", seed=1, sensing=sens)
+    r = quadarc.simulate(sc, warn=False)
+    held, descent = 1 << 8, 1 << 9
+    t, flags = r.t, r.log["flags"]
+    during = (t > 12.2) & (t < 13.0)
+    assert np.any(flags[during] & held) and np.any(flags[during] & descent)
+    assert not np.any(flags[t > 13.2] & (held | descent))
+    assert r.metrics["outcome"] == "ok"
+
+
+def test_estimator_choices_are_validated():
+    sc = scenarios.get("paper-experiment", duration=1.0)
+    for bad, err in (("ekf", ValueError), (3, TypeError), ({"latency": -1.0}, ValueError), ({"gain": 1.0}, ValueError)):
+        with pytest.raises(err, match="estimator"):
+            quadarc.simulate(sc.replace(sensing={"estimator": bad}), log=False)
+    with pytest.raises(ValueError, match="whole number of control periods"):
+        quadarc.simulate(sc.replace(sensing={"estimator": {"latency": 0.0125}}), log=False)
+    assert quadarc.sensing_defaults()["estimator"] is None
+
+
+@settings(max_examples=8, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(noise=st.floats(0.0, 5e-3), latency_ms=st.integers(0, 60), rate=st.sampled_from([50.0, 100.0, 200.0]),
+       assumed_noise=st.floats(1e-4, 1e-2), assumed_latency_ms=st.integers(0, 60))
+def test_estimates_stay_finite_and_the_outcome_agrees_with_the_logs(noise, latency_ms, rate, assumed_noise,
+                                                                     assumed_latency_ms):
+    sens = {"mocap_position_noise": noise, "mocap_latency": latency_ms * 1e-3, "mocap_rate": rate,
+            "estimator": {"position_noise": assumed_noise, "latency": assumed_latency_ms * 1e-3}}
+    sc = scenarios.get("paper-experiment", controller="arc", seed=3, duration=8.0, sensing=sens)
+    r = quadarc.simulate(sc, warn=False)
+    meas = r.measurement
+    fresh = ~np.isnan(meas[:, 0])
+    assert np.isfinite(meas[fresh, :6]).all() and np.isfinite(meas[:, 6:]).all()
+    lim = quadarc.outcome_limits()
+    dist = np.linalg.norm(r.state[:, :3] - r.log["reference"][:, :3, 0], axis=1)
+    tilt = np.maximum(np.abs(r.state[:, 6]), np.abs(r.state[:, 7]))
+    inside = np.all(dist <= lim["flyaway_distance"]) and np.all(tilt <= lim["max_tilt"])
+    if r.metrics["outcome"] == "ok":
+        assert inside
+    elif r.metrics["outcome"] in ("flyaway", "lost_attitude"):
+        assert not inside

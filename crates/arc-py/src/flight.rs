@@ -14,6 +14,7 @@ use arc_core::plant::actuator::{RotorLag, DEFAULT_IDLE, DEFAULT_TIME_CONSTANT};
 use arc_core::plant::wind::{Dryden, Gust, Wind, WindConfig, MAX_GUSTS};
 use arc_core::reference::{Profile, ReferenceGenerator, Setpoint};
 use arc_core::sensing::attitude::KfConfig;
+use arc_core::sensing::translational::EstimatorConfig;
 use arc_core::sensing::{SensingConfig, SensorSuite, MAX_DROPOUTS};
 use arc_core::sim::events::{Action, Event, EventList, Trigger};
 use arc_core::sim::metrics::{EventMetrics, Metrics, MetricsConfig};
@@ -417,6 +418,7 @@ pub fn sensing_keys() -> Vec<&'static str> {
     let tables = SensingConfig::PARAMS.iter().chain(KfConfig::PARAMS);
     core::iter::once("dropouts")
         .chain(tables.map(|p| p.name))
+        .chain(core::iter::once("estimator"))
         .collect()
 }
 
@@ -429,6 +431,25 @@ fn sensing_slot<'a>(c: &'a mut SensingConfig, key: &str) -> Option<&'a mut [f64]
     }
 }
 
+/// `sensing["estimator"]`: None or "differentiator" (velocity by differentiating the frames),
+/// "kalman" (the translational estimator with its defaults), or a dict of its parameters.
+fn estimator_choice(v: &Bound<'_, PyAny>) -> PyResult<Option<EstimatorConfig>> {
+    const MSG: &str = "sensing['estimator'] must be None, 'differentiator', 'kalman' or a dict of \
+                       estimator parameters (quadarc.estimator_defaults())";
+    if v.is_none() {
+        return Ok(None);
+    }
+    if let Ok(d) = v.cast::<PyDict>() {
+        return Ok(Some(crate::estimator::estimator_config(Some(d))?));
+    }
+    match v.extract::<String>().ok().as_deref() {
+        Some("differentiator") => Ok(None),
+        Some("kalman") => Ok(Some(crate::estimator::estimator_config(None)?)),
+        Some(other) => Err(ParameterError::new_err(format!("{MSG}, got '{other}'"))),
+        None => Err(PyTypeError::new_err(MSG)),
+    }
+}
+
 /// The sensing configuration: defaults with the dict's overrides, validated.
 pub fn sensing_config(d: &Bound<'_, PyDict>) -> PyResult<SensingConfig> {
     let mut c = SensingConfig::default();
@@ -436,6 +457,10 @@ pub fn sensing_config(d: &Bound<'_, PyDict>) -> PyResult<SensingConfig> {
         let key: String = k
             .extract()
             .map_err(|_| PyTypeError::new_err("sensing keys must be strings"))?;
+        if key == "estimator" {
+            c.estimator = estimator_choice(&v)?;
+            continue;
+        }
         if key == "dropouts" {
             let spans: Vec<(f64, f64)> = v.extract().map_err(|_| {
                 PyTypeError::new_err("dropouts must be a list of (start, end) pairs in seconds")
@@ -473,6 +498,8 @@ pub fn sensing_defaults(py: Python<'_>) -> PyResult<Bound<'_, PyDict>> {
     for k in sensing_keys() {
         if k == "dropouts" {
             d.set_item(k, Vec::<(f64, f64)>::new())?;
+        } else if k == "estimator" {
+            d.set_item(k, py.None())?;
         } else if let Some(v) = sensing_slot(&mut c, k) {
             put_slot(&d, k, v)?;
         }

@@ -2,7 +2,10 @@
 //! orientation at its own rate with noise and latency, velocities by filtered differentiation
 //! of position, a gyro with noise and bias through a first-order 60 Hz low-pass, an
 //! accelerometer with noise, and a Kalman filter for attitude fusing the gyro with the
-//! accelerometer (roll, pitch) and the motion-capture orientation (roll, pitch, yaw).
+//! accelerometer (roll, pitch) and the motion-capture orientation (roll, pitch, yaw). Position
+//! and velocity come either from the frames (velocity by filtered differentiation) or, with
+//! `estimator` set, from the translational Kalman filter of [`translational`], which fuses the
+//! accelerometer with the frames and compensates their latency.
 //!
 //! A physical caveat the defaults respect: with thrust along body z and no aerodynamic drag,
 //! the specific force an accelerometer measures is along body z whatever the tilt, so the
@@ -66,6 +69,9 @@ crate::param_set! {
         kf: KfConfig = KfConfig::default();
         /// Intervals [start, end) (s) in which no motion-capture frame arrives.
         dropouts: [Option<(f64, f64)>; MAX_DROPOUTS] = [None; MAX_DROPOUTS];
+        /// What the translational estimator assumes, or None for position from the last frame
+        /// and velocity by filtered differentiation of the frames.
+        estimator: Option<translational::EstimatorConfig> = None;
     }
 }
 
@@ -75,6 +81,9 @@ impl SensingConfig {
         self.validate_params()?;
         for (a, b) in self.dropouts.iter().flatten() {
             crate::error::ordered("dropouts", *a, *b)?;
+        }
+        if let Some(e) = &self.estimator {
+            e.validate()?;
         }
         self.kf.validate()
     }
@@ -91,7 +100,8 @@ struct Truth {
 pub struct SensingStatus {
     /// A new motion-capture frame arrived this period.
     pub new_frame: bool,
-    /// Age of the last frame (s); position and velocity are missing beyond `max_frame_age`.
+    /// Age of the last frame (s; with the estimator, of the last fused one); position and
+    /// velocity are missing beyond `max_frame_age`.
     pub frame_age: f64,
     /// Estimated gyro bias (rad/s).
     pub gyro_bias: [f64; 3],
@@ -121,6 +131,8 @@ pub struct SensorSuite {
     velocity: [f64; 3],
     gyro_f: Option<[f64; 3]>,
     attitude: AttitudeFilter,
+    translational: Option<translational::TranslationalEstimator>,
+    last_fused_k: Option<u64>,
     g: f64,
     status: SensingStatus,
 }
@@ -158,6 +170,11 @@ impl SensorSuite {
             velocity: [0.0; 3],
             gyro_f: None,
             attitude: AttitudeFilter::new(cfg.kf, dt),
+            translational: match cfg.estimator {
+                Some(e) => Some(translational::TranslationalEstimator::new(e, dt)?),
+                None => None,
+            },
+            last_fused_k: None,
             g,
             status: SensingStatus::default(),
         })
@@ -166,6 +183,11 @@ impl SensorSuite {
     /// The configuration.
     pub fn config(&self) -> &SensingConfig {
         &self.cfg
+    }
+
+    /// The translational estimator, when the configuration has one.
+    pub fn estimator(&self) -> Option<&translational::TranslationalEstimator> {
+        self.translational.as_ref()
     }
 
     /// The last status.
@@ -254,6 +276,18 @@ impl SensorSuite {
         self.attitude.step(gf, tilt, mocap_angles);
         let est = self.attitude.angles();
         let bias = self.attitude.bias();
+        if let Some(tr) = &mut self.translational {
+            // The specific force through the attitude estimate, gravity added back: the
+            // acceleration over the period that ends now.
+            let r = rotation(est[0], est[1], est[2]);
+            let a = r * Vector3::from(fm) - Vector3::new(0.0, 0.0, self.g);
+            if self.k > 0 {
+                tr.predict([a.x, a.y, a.z]);
+            }
+            if new_frame && tr.correct(self.position) {
+                self.last_fused_k = Some(self.k);
+            }
+        }
         let frame_age = match self.last_frame_k {
             Some(kp) => (self.k - kp) as f64 * self.dt,
             None => f64::INFINITY,
@@ -266,10 +300,23 @@ impl SensorSuite {
             gyro_filtered: gf,
             accel: fm,
         };
+        // With the estimator, a frame counts once fused: one it rejects is not fresh.
+        let (position, velocity, frame_age) = match &self.translational {
+            Some(tr) => (
+                tr.position(),
+                tr.velocity(),
+                match self.last_fused_k {
+                    Some(kp) => (self.k - 1 - kp) as f64 * self.dt,
+                    None => f64::INFINITY,
+                },
+            ),
+            None => (self.position, self.velocity, frame_age),
+        };
+        self.status.frame_age = frame_age;
         let fresh = frame_age <= self.cfg.max_frame_age;
         Measurement {
-            position: if fresh { self.position } else { [f64::NAN; 3] },
-            velocity: if fresh { self.velocity } else { [f64::NAN; 3] },
+            position: if fresh { position } else { [f64::NAN; 3] },
+            velocity: if fresh { velocity } else { [f64::NAN; 3] },
             euler: est,
             body_rates: [gf[0] - bias[0], gf[1] - bias[1], gf[2] - bias[2]],
         }
