@@ -1,4 +1,4 @@
-//! The instruction-count target of scripts/bench-check.sh: each case runs its workload (N
+//! The instruction-count target of `cargo xtask budgets`: each case runs its workload (N
 //! calls) inside one `#[no_mangle]`, never-inlined function, `icount_measured`, and callgrind
 //! collects only inside it (`--collect-atstart=no --toggle-collect=icount_measured`), so that
 //! the count excludes the set-up (flying the paper's simulation to the stretch measured) and

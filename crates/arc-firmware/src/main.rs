@@ -3,7 +3,7 @@
 //!
 //! Built for the Cortex-A9 (`--profile firmware --target armv7-unknown-linux-gnueabihf`) and run
 //! under `qemu-arm -cpu cortex-a9`, it must print the same digest as the x86_64 build:
-//! scripts/test-arm.sh compares them.
+//! `cargo xtask arm` compares them.
 
 use std::process::ExitCode;
 
