@@ -334,6 +334,42 @@ static void check_error_codes(void) {
 
 /* ---- main --------------------------------------------------------------------------------- */
 
+/* ---- The translational estimator: a ramp 10 ms late, tracked without the lag --------- */
+
+static void check_estimator(void) {
+    static _Alignas(ARC_STORAGE_ALIGN) unsigned char mem[ARC_ESTIMATOR_STORAGE];
+    ArcEstimatorConfig cfg;
+    ArcEstimator *e = NULL;
+    ArcEstimate est;
+    CHECK(arc_estimator_size() <= ARC_ESTIMATOR_STORAGE, "%zu", arc_estimator_size());
+    CHECK(ARC_STORAGE_ALIGN % arc_estimator_align() == 0, "%zu", arc_estimator_align());
+    CHECK(arc_estimator_config_default(&cfg) == ARC_OK, "");
+    CHECK(cfg.latency == 0.01 && cfg.position_noise == 2e-4, "defaults");
+    CHECK(arc_estimator_init(mem, arc_estimator_size() - 1, &cfg, 1e-3, &e) == ARC_ERR_TOO_SMALL, "");
+    ArcEstimatorConfig bad = cfg;
+    bad.latency = 0.0105; /* not a whole number of periods */
+    CHECK(arc_estimator_init(mem, sizeof mem, &bad, 1e-3, &e) == ARC_ERR_INVALID, "");
+    CHECK(arc_estimator_init(mem, sizeof mem, &cfg, 1e-3, &e) == ARC_OK, "");
+    /* x = t (1 m/s), frames at 100 Hz taken 10 ms before they arrive, no acceleration. */
+    long not_ok = 0;
+    for (long k = 0; k < 3000; k++) {
+        if (k > 0 && arc_estimator_predict(e, 0.0, 0.0, 0.0) != ARC_OK) not_ok++;
+        if (k % 10 == 0 && k >= 10 && arc_estimator_correct(e, (double)(k - 10) * 1e-3, 0.0, 1.0) != ARC_OK)
+            not_ok++;
+    }
+    CHECK(not_ok == 0, "%ld calls not ARC_OK", not_ok);
+    CHECK(arc_estimator_get(e, &est) == ARC_OK, "");
+    CHECK(fabs(est.position[0] - 2.999) < 1e-6 && fabs(est.velocity[0] - 1.0) < 1e-4,
+          "x %.9f v %.9f", est.position[0], est.velocity[0]);
+    CHECK(fabs(est.position[2] - 1.0) < 1e-9, "z %.12f", est.position[2]);
+    CHECK(arc_estimator_correct(e, NAN, 0.0, 1.0) == ARC_INPUT_REJECTED, "a NaN frame");
+    CHECK(arc_estimator_get(e, &est) == ARC_OK && est.unusable == 1, "%llu",
+          (unsigned long long)est.unusable);
+    CHECK(arc_estimator_predict((ArcEstimator *)(mem + 8), 0.0, 0.0, 0.0) == ARC_ERR_NOT_INITIALIZED,
+          "not a handle");
+    printf("estimator: %zu bytes (align %zu)\n", arc_estimator_size(), arc_estimator_align());
+}
+
 int main(int argc, char **argv) {
     double duration = argc > 1 ? atof(argv[1]) : 30.0;
     double payload_at = argc > 2 ? atof(argv[2]) : 15.0;
@@ -347,6 +383,7 @@ int main(int argc, char **argv) {
     long payload_step = lround(payload_at / 1e-3);
 
     if (all) check_error_codes();
+    if (all) check_estimator();
 
     flight f = {.steps = steps, .payload_step = payload_step, .painted = all};
     if (all) paint_step_stack();

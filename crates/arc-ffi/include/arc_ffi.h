@@ -22,8 +22,9 @@
 #include <stddef.h>
 #include <stdint.h>
 
-// Version of this ABI: bumped whenever a function or a struct layout changes.
-#define ARC_FFI_ABI_VERSION 1
+// Version of this ABI: bumped whenever a function or a struct layout changes. 2: the
+// translational estimator (`arc_estimator_*`).
+#define ARC_FFI_ABI_VERSION 2
 
 // Success. From `arc_controller_step`: a command was computed and written; the status flags
 // say whether a degraded mode produced it (`ARC_FLAG_MEASUREMENT_HELD`,
@@ -102,11 +103,17 @@
 // Bytes of static storage that always hold an `ArcReferenceGenerator`.
 #define ARC_REFERENCE_STORAGE 8192
 
+// Bytes of static storage that always hold an `ArcEstimator`.
+#define ARC_ESTIMATOR_STORAGE 4096
+
 // An alignment that suits every instance (a multiple of each `*_align()`).
 #define ARC_STORAGE_ALIGN 16
 
 // An ARC controller in caller memory (opaque; its handle is the address of that memory).
 typedef struct ArcController ArcController;
+
+// A translational estimator in caller memory (opaque).
+typedef struct ArcEstimator ArcEstimator;
 
 // A simulated plant in caller memory (opaque), for software-in-the-loop tests.
 typedef struct ArcPlant ArcPlant;
@@ -337,6 +344,55 @@ typedef struct ArcProfiles {
   struct ArcProfile psi;
 } ArcProfiles;
 
+// What the translational estimator assumes (docs/derivation.md §15), the rows of arc-core's
+// `EstimatorConfig` table in order. Get the defaults from `arc_estimator_config_default`.
+typedef struct ArcEstimatorConfig {
+  // Accelerometer white noise assumed, per sample and axis (m/s²), ≥ 0.
+  double accel_noise;
+  // Random walk of the accelerometer bias (m/s² per √s), ≥ 0.
+  double bias_walk;
+  // Motion-capture position noise assumed, per coordinate (m), > 0.
+  double position_noise;
+  // Latency of the frames (s): a whole number of periods dt, at most 127.
+  double latency;
+  // Initial standard deviation of the position (m), > 0.
+  double initial_position_sigma;
+  // Initial standard deviation of the velocity (m/s), > 0.
+  double initial_velocity_sigma;
+  // Initial standard deviation of the bias (m/s²), > 0.
+  double initial_bias_sigma;
+  // Largest normalised innovation squared (three axes) of a frame that is fused, > 0.
+  double nis_gate;
+  // A rejected frame after this long (s) without a fused one resets the filter to it, > 0.
+  double reset_after;
+} ArcEstimatorConfig;
+
+// The estimator's output now and what it did with the frames so far.
+typedef struct ArcEstimate {
+  // Position (m), world frame; NaN before the first frame.
+  double position[3];
+  // Velocity (m/s); NaN before the first frame.
+  double velocity[3];
+  // Accelerometer bias (m/s², world frame); NaN before the first frame.
+  double bias[3];
+  // Innovation of the last frame per axis (m).
+  double innovation[3];
+  // Its normalised innovation squared, summed over the axes.
+  double nis;
+  // Frames fused.
+  uint64_t fused;
+  // Frames the gate rejected.
+  uint64_t rejected;
+  // Frames refused as unusable (non-finite, or a second one in a period).
+  uint64_t unusable;
+  // Resets to a frame after a run without a fused one.
+  uint64_t resets;
+  // Periods whose acceleration was not finite (the filter coasted).
+  uint64_t accel_rejected;
+  // Periods since the last fused frame (`UINT64_MAX` before the first).
+  uint64_t periods_since_fused;
+} ArcEstimate;
+
 #ifdef __cplusplus
 extern "C" {
 #endif // __cplusplus
@@ -537,6 +593,53 @@ int32_t arc_reference_reset(struct ArcReferenceGenerator *r);
 // # Safety
 // As for `arc_reference_sample`.
 int32_t arc_reference_time(struct ArcReferenceGenerator *r, double *out);
+
+// Bytes of memory an `ArcEstimator` needs.
+size_t arc_estimator_size(void);
+
+// Alignment (bytes) the memory of an `ArcEstimator` needs.
+size_t arc_estimator_align(void);
+
+// The default assumptions (0.05 m/s² accelerometer noise, 0.2 mm frames 10 ms late, ...)
+// into `*out`.
+//
+// # Safety
+// `out` is null or points at a writable `ArcEstimatorConfig`.
+int32_t arc_estimator_config_default(struct ArcEstimatorConfig *out);
+
+// An estimator stepped every `dt` s with the assumptions `*config` (validated: the latency a
+// whole number of periods within the buffer), in the caller's block (`arc_estimator_size()`
+// bytes aligned to `arc_estimator_align()`); its handle goes to `*out`.
+//
+// # Safety
+// As for `arc_controller_init`, with `config` null or readable.
+int32_t arc_estimator_init(void *mem,
+                           size_t mem_size,
+                           const struct ArcEstimatorConfig *config,
+                           double dt,
+                           struct ArcEstimator **out);
+
+// One control period with the world-frame acceleration measured over it (the specific force
+// rotated by the attitude estimate, gravity added back; m/s², z up). A non-finite value is
+// not used (the filter coasts; counted in `accel_rejected`).
+//
+// # Safety
+// `e` is null or a handle from `arc_estimator_init`, not used by another thread meanwhile.
+int32_t arc_estimator_predict(struct ArcEstimator *e, double ax, double ay, double az);
+
+// A motion-capture position (m) that arrived this period, taken `latency` ago. `ARC_OK` if
+// it was fused, `ARC_INPUT_REJECTED` if the gate rejected it or it was unusable (non-finite,
+// or a second frame in one period): the estimate is then unchanged.
+//
+// # Safety
+// As for `arc_estimator_predict`.
+int32_t arc_estimator_correct(struct ArcEstimator *e, double x, double y, double z);
+
+// The estimate now and the counters, into `*out`.
+//
+// # Safety
+// `e` as for `arc_estimator_predict`; `out` null or writable.
+int32_t arc_estimator_get(struct ArcEstimator *e, struct ArcEstimate *out);
 
 #ifdef __cplusplus
 }  // extern "C"

@@ -3,8 +3,9 @@
 
 use super::*;
 
-/// Version of this ABI: bumped whenever a function or a struct layout changes.
-pub const ARC_FFI_ABI_VERSION: u32 = 1;
+/// Version of this ABI: bumped whenever a function or a struct layout changes. 2: the
+/// translational estimator (`arc_estimator_*`).
+pub const ARC_FFI_ABI_VERSION: u32 = 2;
 
 /// Success. From `arc_controller_step`: a command was computed and written; the status flags
 /// say whether a degraded mode produced it (`ARC_FLAG_MEASUREMENT_HELD`,

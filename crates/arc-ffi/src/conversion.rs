@@ -42,6 +42,7 @@ const fn leading(bytes: usize) -> usize {
 pub(crate) const GAINS_N: usize = leading(size_of::<ArcGains>());
 pub(crate) const OUTER_N: usize = leading(size_of::<ArcOuterGains>());
 pub(crate) const SAFETY_N: usize = leading(core::mem::offset_of!(ArcSafety, land_detector));
+pub(crate) const ESTIMATOR_N: usize = leading(size_of::<ArcEstimatorConfig>());
 
 const _: () = assert!(
     size_of::<ArcGains>() == GAINS_N * size_of::<f64>()
@@ -49,7 +50,21 @@ const _: () = assert!(
         && GAINS_N <= ctl::ArcGains::COMPONENTS
         && OUTER_N <= ctl::OuterPidGains::COMPONENTS
         && SAFETY_N <= SafetyConfig::COMPONENTS
+        && size_of::<ArcEstimatorConfig>() == ESTIMATOR_N * size_of::<f64>()
+        && ESTIMATOR_N <= EstimatorConfig::COMPONENTS
 );
+
+impl ArcEstimatorConfig {
+    pub(crate) fn from_core(c: &EstimatorConfig) -> Self {
+        // SAFETY: #[repr(C)], every field f64 (size checked above).
+        unsafe { mirror::<_, _, ESTIMATOR_N>(c) }
+    }
+
+    pub(crate) fn to_core(self) -> EstimatorConfig {
+        // SAFETY: as in `from_core`.
+        unsafe { from_mirror::<_, _, ESTIMATOR_N>(&self, EstimatorConfig::default()) }
+    }
+}
 
 /// The C mirror of the core set `set`: its first `N` fields are the set's first `N` values,
 /// any others `T`'s defaults.

@@ -11,8 +11,11 @@
 //! `ARC_INPUT_REJECTED` from a step that held its command), except the size, alignment and
 //! version queries. A null or misaligned pointer, memory that is too small, a handle that was
 //! never initialised, or a bad value gives an error code and changes nothing; no function
-//! panics or unwinds (scripts/test-arm.sh proves it for the linked ARM step with `nm`, and
+//! panics or unwinds (`cargo xtask arm` proves it for the linked ARM step with `nm`, and
 //! crates/arc-nopanic with the no-panic crate on the host).
+//!
+//! The translational estimator (`arc_estimator_*`: position, velocity and accelerometer bias
+//! from the accelerometer and late motion-capture frames) feeds the controller's measurement.
 //!
 //! Besides the controller, the plant (`arc_plant_*`) and the reference generator
 //! (`arc_reference_*`) are exported for software-in-the-loop tests of the firmware: the C test
@@ -43,6 +46,7 @@ use arc_core::control::flags;
 use arc_core::control::supervisor::SafetyConfig;
 use arc_core::params::ParamSet;
 use arc_core::reference::{setpoint, Profile, ReferenceGenerator, ReferenceSample, Setpoint};
+use arc_core::sensing::translational::{EstimatorConfig, TranslationalEstimator};
 use arc_core::{Measurement, Payload, Plant, Vehicle};
 
 // One facet per file, in the order the header lists them (cbindgen reads the modules in the
@@ -61,10 +65,13 @@ mod export_queries;
 mod export_controller;
 // Exported: the plant and the reference, for software-in-the-loop tests.
 mod export_sil;
+// Exported: the translational estimator.
+mod export_estimator;
 
 pub use abi::*;
 use conversion::*;
 pub use export_controller::*;
+pub use export_estimator::*;
 pub use export_queries::*;
 pub use export_sil::*;
 use memory::*;

@@ -13,6 +13,7 @@ pub(crate) struct Slot<T> {
 pub(crate) const MAGIC_CONTROLLER: u64 = u64::from_le_bytes(*b"arc-ctl1");
 pub(crate) const MAGIC_PLANT: u64 = u64::from_le_bytes(*b"arc-plt1");
 pub(crate) const MAGIC_REFERENCE: u64 = u64::from_le_bytes(*b"arc-ref1");
+pub(crate) const MAGIC_ESTIMATOR: u64 = u64::from_le_bytes(*b"arc-est1");
 
 /// Bytes of static storage that always hold an `ArcController` of this ABI version (at least
 /// `arc_controller_size()`), for firmware that sizes its memory at compile time.
@@ -21,6 +22,8 @@ pub const ARC_CONTROLLER_STORAGE: usize = 2048;
 pub const ARC_PLANT_STORAGE: usize = 1024;
 /// Bytes of static storage that always hold an `ArcReferenceGenerator`.
 pub const ARC_REFERENCE_STORAGE: usize = 8192;
+/// Bytes of static storage that always hold an `ArcEstimator`.
+pub const ARC_ESTIMATOR_STORAGE: usize = 4096;
 /// An alignment that suits every instance (a multiple of each `*_align()`).
 pub const ARC_STORAGE_ALIGN: usize = 16;
 
@@ -29,9 +32,11 @@ const _: () = assert!(
     size_of::<Slot<ctl::ArcController>>() <= ARC_CONTROLLER_STORAGE
         && size_of::<Slot<Plant>>() <= ARC_PLANT_STORAGE
         && size_of::<Slot<ReferenceGenerator>>() <= ARC_REFERENCE_STORAGE
+        && size_of::<Slot<TranslationalEstimator>>() <= ARC_ESTIMATOR_STORAGE
         && ARC_STORAGE_ALIGN % align_of::<Slot<ctl::ArcController>>() == 0
         && ARC_STORAGE_ALIGN % align_of::<Slot<Plant>>() == 0
         && ARC_STORAGE_ALIGN % align_of::<Slot<ReferenceGenerator>>() == 0
+        && ARC_STORAGE_ALIGN % align_of::<Slot<TranslationalEstimator>>() == 0
 );
 
 pub(crate) type Res<T> = Result<T, i32>;

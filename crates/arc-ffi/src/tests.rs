@@ -682,6 +682,7 @@ fn c_structs_follow_the_core_tables() {
         ("ArcGains", ctl::ArcGains::PARAMS, GAINS_N),
         ("ArcOuterGains", ctl::OuterPidGains::PARAMS, OUTER_N),
         ("ArcSafety", SafetyConfig::PARAMS, SAFETY_N),
+        ("ArcEstimatorConfig", EstimatorConfig::PARAMS, ESTIMATOR_N),
     ] {
         let fields = header_doubles(c);
         let table: Vec<&str> = params.iter().map(|p| p.field).collect();
@@ -728,4 +729,139 @@ fn parameter_sets_round_trip_through_the_c_structs() {
     let cs = ArcSafety::from_core(&s);
     assert_eq!((cs.ground_z, cs.land_detector, cs.reserved), (-0.5, 0, 0));
     assert_eq!(cs.to_core(), Ok(s));
+}
+
+fn estimator(mem: &mut [u64], cfg: &ArcEstimatorConfig) -> *mut ArcEstimator {
+    let mut h = core::ptr::null_mut();
+    let code =
+        unsafe { arc_estimator_init(mem.as_mut_ptr().cast(), mem.len() * 8, cfg, 1e-3, &mut h) };
+    assert_eq!(code, ARC_OK);
+    h
+}
+
+fn default_estimator_config() -> ArcEstimatorConfig {
+    let mut c = ArcEstimatorConfig::default();
+    assert_eq!(unsafe { arc_estimator_config_default(&mut c) }, ARC_OK);
+    c
+}
+
+#[test]
+fn the_estimator_defaults_and_storage_are_the_cores() {
+    assert_eq!(
+        default_estimator_config().to_core(),
+        EstimatorConfig::default()
+    );
+    assert!(arc_estimator_size() <= ARC_ESTIMATOR_STORAGE);
+    assert_eq!(ARC_STORAGE_ALIGN % arc_estimator_align(), 0);
+    assert_eq!(
+        unsafe { arc_estimator_config_default(core::ptr::null_mut()) },
+        ARC_ERR_NULL
+    );
+}
+
+#[test]
+fn the_estimator_checks_its_pointers_size_and_configuration() {
+    let cfg = default_estimator_config();
+    let mut mem = block(arc_estimator_size());
+    let mut h = core::ptr::null_mut();
+    let base = mem.as_mut_ptr().cast::<c_void>();
+    let size = arc_estimator_size();
+    unsafe {
+        assert_eq!(
+            arc_estimator_init(core::ptr::null_mut(), size, &cfg, 1e-3, &mut h),
+            ARC_ERR_NULL
+        );
+        assert_eq!(
+            arc_estimator_init(base.cast::<u8>().add(1).cast(), size, &cfg, 1e-3, &mut h),
+            ARC_ERR_MISALIGNED
+        );
+        assert_eq!(
+            arc_estimator_init(base, size - 1, &cfg, 1e-3, &mut h),
+            ARC_ERR_TOO_SMALL
+        );
+        assert_eq!(
+            arc_estimator_init(base, size, core::ptr::null(), 1e-3, &mut h),
+            ARC_ERR_NULL
+        );
+        let late = ArcEstimatorConfig {
+            latency: 0.0105,
+            ..cfg
+        };
+        assert_eq!(
+            arc_estimator_init(base, size, &late, 1e-3, &mut h),
+            ARC_ERR_INVALID
+        );
+        assert_eq!(
+            arc_estimator_init(base, size, &cfg, f64::NAN, &mut h),
+            ARC_ERR_INVALID
+        );
+        // A block that never held an estimator, or holds a controller, is not one.
+        assert_eq!(
+            arc_estimator_predict(base.cast(), 0.0, 0.0, 0.0),
+            ARC_ERR_NOT_INITIALIZED
+        );
+        let mut cmem = block(arc_controller_size());
+        let c = controller(&mut cmem);
+        assert_eq!(
+            arc_estimator_predict(c.cast(), 0.0, 0.0, 0.0),
+            ARC_ERR_NOT_INITIALIZED
+        );
+        assert_eq!(
+            arc_estimator_predict(core::ptr::null_mut(), 0.0, 0.0, 0.0),
+            ARC_ERR_NULL
+        );
+    }
+}
+
+#[test]
+fn the_estimator_through_the_c_abi_is_the_rust_one_bit_for_bit() {
+    let cfg = ArcEstimatorConfig {
+        latency: 0.02,
+        ..default_estimator_config()
+    };
+    let mut mem = block(arc_estimator_size());
+    let e = estimator(&mut mem, &cfg);
+    let mut rust = TranslationalEstimator::new(cfg.to_core(), 1e-3).unwrap();
+    let mut out = ArcEstimate::default();
+    for k in 0..3_000u32 {
+        let t = f64::from(k) * 1e-3;
+        let a = [0.3 * t.sin(), -0.2, 0.1 * t.cos()];
+        if k > 0 {
+            assert_eq!(
+                unsafe { arc_estimator_predict(e, a[0], a[1], a[2]) },
+                ARC_OK
+            );
+            rust.predict(a);
+        }
+        if k % 10 == 0 {
+            let p = [0.5 * t, 1.0, -0.25 * t * t];
+            let want = if rust.correct(p) {
+                ARC_OK
+            } else {
+                ARC_INPUT_REJECTED
+            };
+            assert_eq!(unsafe { arc_estimator_correct(e, p[0], p[1], p[2]) }, want);
+        }
+        assert_eq!(unsafe { arc_estimator_get(e, &mut out) }, ARC_OK);
+        assert_eq!(
+            (out.position, out.velocity, out.bias),
+            (rust.position(), rust.velocity(), rust.bias())
+        );
+    }
+    assert_eq!(out.fused, rust.status().fused);
+    // A NaN frame is refused and changes nothing; so is a second frame in the same period.
+    let before = out;
+    assert_eq!(
+        unsafe { arc_estimator_correct(e, f64::NAN, 0.0, 0.0) },
+        ARC_INPUT_REJECTED
+    );
+    assert_eq!(unsafe { arc_estimator_get(e, &mut out) }, ARC_OK);
+    assert_eq!(
+        (out.position, out.unusable),
+        (before.position, before.unusable + 1)
+    );
+    assert_eq!(
+        unsafe { arc_estimator_get(e, core::ptr::null_mut()) },
+        ARC_ERR_NULL
+    );
 }

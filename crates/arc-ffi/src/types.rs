@@ -258,6 +258,64 @@ pub struct ArcController {
     _opaque: [u8; 0],
 }
 
+/// What the translational estimator assumes (docs/derivation.md §15), the rows of arc-core's
+/// `EstimatorConfig` table in order. Get the defaults from `arc_estimator_config_default`.
+#[repr(C)]
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct ArcEstimatorConfig {
+    /// Accelerometer white noise assumed, per sample and axis (m/s²), ≥ 0.
+    pub accel_noise: f64,
+    /// Random walk of the accelerometer bias (m/s² per √s), ≥ 0.
+    pub bias_walk: f64,
+    /// Motion-capture position noise assumed, per coordinate (m), > 0.
+    pub position_noise: f64,
+    /// Latency of the frames (s): a whole number of periods dt, at most 127.
+    pub latency: f64,
+    /// Initial standard deviation of the position (m), > 0.
+    pub initial_position_sigma: f64,
+    /// Initial standard deviation of the velocity (m/s), > 0.
+    pub initial_velocity_sigma: f64,
+    /// Initial standard deviation of the bias (m/s²), > 0.
+    pub initial_bias_sigma: f64,
+    /// Largest normalised innovation squared (three axes) of a frame that is fused, > 0.
+    pub nis_gate: f64,
+    /// A rejected frame after this long (s) without a fused one resets the filter to it, > 0.
+    pub reset_after: f64,
+}
+
+/// The estimator's output now and what it did with the frames so far.
+#[repr(C)]
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct ArcEstimate {
+    /// Position (m), world frame; NaN before the first frame.
+    pub position: [f64; 3],
+    /// Velocity (m/s); NaN before the first frame.
+    pub velocity: [f64; 3],
+    /// Accelerometer bias (m/s², world frame); NaN before the first frame.
+    pub bias: [f64; 3],
+    /// Innovation of the last frame per axis (m).
+    pub innovation: [f64; 3],
+    /// Its normalised innovation squared, summed over the axes.
+    pub nis: f64,
+    /// Frames fused.
+    pub fused: u64,
+    /// Frames the gate rejected.
+    pub rejected: u64,
+    /// Frames refused as unusable (non-finite, or a second one in a period).
+    pub unusable: u64,
+    /// Resets to a frame after a run without a fused one.
+    pub resets: u64,
+    /// Periods whose acceleration was not finite (the filter coasted).
+    pub accel_rejected: u64,
+    /// Periods since the last fused frame (`UINT64_MAX` before the first).
+    pub periods_since_fused: u64,
+}
+
+/// A translational estimator in caller memory (opaque).
+pub struct ArcEstimator {
+    _opaque: [u8; 0],
+}
+
 /// A simulated plant in caller memory (opaque), for software-in-the-loop tests.
 pub struct ArcPlant {
     _opaque: [u8; 0],
