@@ -47,10 +47,10 @@ def test_flight_result_plot(kind, ax, log):
 
 
 @settings(max_examples=FEW)
-@given(path=st.one_of(st.sampled_from(["r", "sub/r.npz", "", ".", "a\0b"]), junk), log=st.booleans(),
-       corrupt=st.sampled_from([None, b"", b"{", b"[1, 2]", b'{"name": 1}', b"\xff\xfe", b'{"name": "x", "metrics": {}}']),
-       npz=st.sampled_from([None, b"", b"PK\x03\x04junk"]))
-def test_flight_result_save_load(path, log, corrupt, npz):
+@given(path=st.one_of(st.sampled_from(["r", "sub/r.npz", "r.v1", "", ".", "a\0b"]), junk), log=st.booleans(),
+       corrupt=st.sampled_from([None, b"", b"{", b"[1, 2]", b'{"name": 1}', b"\xff\xfe", b'{"name": "x", "metrics": {}}',
+                                b"PK\x03\x04junk"]))
+def test_flight_result_save_load(path, log, corrupt):
     r = flown(log)
     with tempfile.TemporaryDirectory() as tmp:
         p = os.path.join(tmp, "d", path) if isinstance(path, str) else path
@@ -60,11 +60,8 @@ def test_flight_result_save_load(path, log, corrupt, npz):
             assert err is None and back.name == r.name and (back.log is None) == (r.log is None)
             if corrupt is not None:
                 out.write_bytes(corrupt)
-            if npz is not None:
-                out.with_suffix(".npz").write_bytes(npz)
-            back, err = outcome(FlightResult.load, out)
-            if corrupt not in (None, b'{"name": "x", "metrics": {}}') or npz is not None:
-                assert err is not None and isinstance(err, ValueError)
+                back, err = outcome(FlightResult.load, p)
+                assert isinstance(err, ValueError) and str(out) in str(err)
 
 
 @given(name=mostly(st.text(max_size=4), junk), metrics=mostly(st.just({"duration": 1.0}), junk),
@@ -97,5 +94,10 @@ def test_a_corrupt_saved_result_is_a_value_error_naming_the_file(tmp_path):
     p = flown(True).save(tmp_path / "r")
     p.write_text("{ not json")
     raises_naming(ValueError, FlightResult.load, p, names=str(p))
-    p.write_text('{"metrics": {}}')
-    raises_naming(ValueError, FlightResult.load, p, names=[str(p), "name"])
+    # A run of the two-file format before the run file (r.json beside r.npz), without a name.
+    p.unlink()
+    js = tmp_path / "r.json"
+    js.write_text("{ not json")
+    raises_naming(ValueError, FlightResult.load, tmp_path / "r", names=str(js))
+    js.write_text('{"metrics": {}}')
+    raises_naming(ValueError, FlightResult.load, js, names=[str(js), "name"])

@@ -6,7 +6,7 @@ import sys
 
 import pytest
 
-from quadarc import cli
+from quadarc import FlightResult, cli
 
 
 def run(*args):
@@ -38,8 +38,8 @@ def test_reproduce_writes_figures_and_tables(tmp_path):
 
 def test_run_a_scenario_with_a_payload(tmp_path):
     assert cli.main(["run", "paper-simulation", "--payload", "0.2", "--out", str(tmp_path)]) == 0
-    meta = json.loads((tmp_path / "paper-simulation.json").read_text())
-    assert meta["metrics"]["events"][0]["max_drop"] < 0.1462
+    r = FlightResult.load(tmp_path / "paper-simulation")
+    assert r.metrics["events"][0]["max_drop"] < 0.1462
 
 
 @pytest.mark.parametrize("args", [["run", "no-such-scenario"], ["run", "paper-simulation", "--payload", "-1"],
@@ -54,8 +54,8 @@ def test_run_a_toml_file_with_another_controller_and_seed(tmp_path):
     f = tmp_path / "s.toml"
     f.write_text('base = "paper-experiment"\nduration = 10.0\n')
     assert cli.main(["run", str(f), "--controller", "pid", "--seed", "5", "--out", str(tmp_path)]) == 0
-    meta = json.loads((tmp_path / "paper-experiment-arc-as-pid.json").read_text())
-    assert meta["info"]["controller"] == "pid"
+    r = FlightResult.load(tmp_path / "paper-experiment-arc-as-pid.npz")
+    assert r.info["controller"] == "pid"
 
 
 def test_help_is_there():

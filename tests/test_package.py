@@ -17,7 +17,7 @@ PACKAGE = Path(quadarc.__file__).parent
 #: TYPE_CHECKING). A new module must be placed here.
 LAYERS = [
     ["_core"],  # the extension
-    ["_checks", "_json", "_tuned", "outcome"],  # leaves: checks, data, wording, for everyone
+    ["_checks", "_files", "_json", "_tuned", "outcome"],  # leaves: checks, files, data, wording, for everyone
     ["scenario", "plotting"],
     ["catalog", "result"],
     ["scenario_file", "simulate", "report", "sweep.progress", "sweep.columns", "sweep.table", "sweep.grid"],

@@ -35,7 +35,7 @@ scenarios = catalog
 sys.modules.setdefault(f"{__name__}.scenarios", catalog)
 
 from quadarc.outcome import OUTCOMES, FlightWarning
-from quadarc.result import STATE_NAMES, FlightResult
+from quadarc.result import STATE_NAMES, FlightResult, RunFileError
 from quadarc.scenario import (
     AltitudeAbove,
     AltitudeBelow,
@@ -72,6 +72,7 @@ __all__ = [
     "Ramp",
     "ReleasePayload",
     "RotorEfficiency",
+    "RunFileError",
     "Scenario",
     "Step",
     "Taut",

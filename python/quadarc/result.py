@@ -3,18 +3,25 @@ the Rust core computed during the flight. ``to_pandas()``, ``plot()``, ``save()`
 
 from __future__ import annotations
 
+import contextlib
+import hashlib
 import json
+import math
 import os
+import re
+import struct
 import zipfile
+import zlib
 from pathlib import Path
-from typing import Any, Mapping
+from typing import Any, Iterator, Mapping
 
 import numpy as np
 
 from quadarc import plotting
+from quadarc._files import atomic_write
 from quadarc._json import from_json, to_json
 
-__all__ = ["STATE_NAMES", "FlightResult"]
+__all__ = ["STATE_NAMES", "FlightResult", "RunFileError", "run_file"]
 
 #: Names of the plant state components, in order.
 STATE_NAMES = ("x", "y", "z", "vx", "vy", "vz", "phi", "theta", "psi", "p", "q", "r")
@@ -135,51 +142,286 @@ class FlightResult:
         return plotting.plot_result(self, kind=kind, ax=ax)
 
     def save(self, path: str | Path) -> Path:
-        """Write ``path`` (.npz with the logs) and ``path`` with .json (metrics and info)."""
-        p = _path(path)
-        meta = {"name": self.name, "metrics": to_json(self.metrics), "info": to_json(self.info)}
-        try:
-            text = json.dumps(meta, indent=2, sort_keys=True)
-        except (TypeError, ValueError) as e:
-            raise TypeError(f"metrics and info must hold numbers, strings, lists and dicts only: {e}") from None
+        """Write the run to one file, ``path`` with ``.npz`` appended unless its name ends in
+        ``.npz`` already (``run.v1`` -> ``run.v1.npz``; nothing is stripped). The file is a zip:
+        ``run.json`` (name, metrics, info, and each log array's key and SHA-256) and one
+        ``log/<i>.npy`` per log array. It is written to a temporary name beside it, fsynced and
+        renamed over the old one: a save that fails or is interrupted leaves the earlier run
+        as it was. Returns the file's path."""
+        p = run_file(path)
+        blob = _run_json(self)
+        log = None if self.log is None else list(self.log.items())
+        for k, v in log or ():
+            if v.dtype.kind not in _LOG_KINDS or v.dtype.hasobject:
+                raise TypeError(f"log[{k!r}] must be an array of booleans or numbers, got dtype {v.dtype}")
+        total = sum(v.nbytes for _, v in log or ())
+        if total > MAX_LOG_BYTES or len(log or ()) > MAX_LOG_ARRAYS:
+            raise ValueError(f"{p}: the log ({len(log or ())} arrays, {total} bytes) exceeds what load reads back "
+                             f"({MAX_LOG_ARRAYS} arrays, {MAX_LOG_BYTES} bytes)")
         p.parent.mkdir(parents=True, exist_ok=True)
-        p.with_suffix(".json").write_text(text)
-        if self.log is not None:
-            np.savez_compressed(p.with_suffix(".npz"), **self.log)
-        return p.with_suffix(".json")
+
+        def fill(fh: Any) -> None:
+            entries = []
+            with zipfile.ZipFile(fh, "w", compression=zipfile.ZIP_DEFLATED) as zf:
+                for i, (k, v) in enumerate(log or ()):
+                    member = f"log/{i}.npy"
+                    with zf.open(member, "w", force_zip64=True) as m:
+                        h = _Hashing(m)
+                        np.lib.format.write_array(h, np.asanyarray(v), allow_pickle=False)
+                    entries.append({"key": k, "member": member, "sha256": h.digest()})
+                meta = dict(blob, log=None if log is None else entries)
+                zf.writestr(RUN_MEMBER, json.dumps(meta, indent=2, sort_keys=True))
+
+        return atomic_write(p, fill)
 
     @classmethod
     def load(cls, path: str | Path) -> "FlightResult":
-        """Read what ``save`` wrote."""
+        """Read what ``save`` wrote (``path`` as given to ``save``, or the file it returned).
+
+        Runs saved before the one-file format (``stem.json`` with ``stem.npz``) load too. What
+        is wrong inside a file raises RunFileError (a ValueError) naming it: not a zip, a corrupt
+        member, JSON that is malformed or nested deeper than MAX_JSON_DEPTH, sizes declared
+        beyond MAX_JSON_BYTES / MAX_LOG_BYTES / MAX_LOG_ARRAYS (checked from the headers before
+        reading), arrays that do not match their checksums. No run at ``path``:
+        FileNotFoundError."""
         p = _path(path)
-        js = p.with_suffix(".json")
-        try:
-            meta = json.loads(js.read_text(encoding="utf-8"))
-        except (UnicodeDecodeError, json.JSONDecodeError) as e:
-            raise ValueError(f"{js}: not a saved FlightResult (not JSON: {e})") from None
-        if not (isinstance(meta, dict) and isinstance(meta.get("name"), str) and isinstance(meta.get("metrics"), dict)
-                and isinstance(meta.get("info", {}), dict)):
-            raise ValueError(f"{js}: not a saved FlightResult (needs 'name', 'metrics' and 'info')")
-        npz = p.with_suffix(".npz")
+        f = run_file(p)
+        legacy_json = p.with_suffix(".json")
+        if f.is_file():
+            with _reading(f):
+                with open(f, "rb") as fh, zipfile.ZipFile(fh) as zf:
+                    if RUN_MEMBER in zf.namelist():
+                        return cls._from_run_file(f, zf)
+            if not legacy_json.is_file():
+                raise RunFileError(f"{f}: not a quadarc run file (a zip without {RUN_MEMBER})")
+        elif not legacy_json.is_file():
+            raise FileNotFoundError(f"no saved run at {f}")
+        return cls._from_legacy(legacy_json, p.with_suffix(".npz"))
+
+    @classmethod
+    def _from_run_file(cls, f: Path, zf: zipfile.ZipFile) -> "FlightResult":
+        names = zf.namelist()
+        if len(names) != len(set(names)):
+            raise RunFileError(f"{f}: a member appears twice")
+        meta = _parse_json(f, _read_member(f, zf, RUN_MEMBER, MAX_JSON_BYTES))
+        if not isinstance(meta, dict) or meta.get("format") != FORMAT or not isinstance(meta.get("version"), int):
+            raise RunFileError(f"{f}: {RUN_MEMBER} does not say it is a {FORMAT!r} run")
+        if meta["version"] > VERSION:
+            raise RunFileError(f"{f}: a run of format version {meta['version']}, newer than this quadarc reads ({VERSION})")
+        name, metrics, info = _checked_meta(f, meta)
+        entries = meta.get("log")
+        if entries is not None and not (isinstance(entries, list) and all(
+                isinstance(e, dict) and isinstance(e.get("key"), str) and isinstance(e.get("member"), str)
+                and isinstance(e.get("sha256"), str) for e in entries)):
+            raise RunFileError(f"{f}: {RUN_MEMBER}'s 'log' must be null or a list of key, member and sha256")
+        entries = entries or []
+        members = [e["member"] for e in entries]
+        if sorted(members + [RUN_MEMBER]) != sorted(names) or len({e["key"] for e in entries}) != len(entries):
+            raise RunFileError(f"{f}: its members ({', '.join(names)}) are not the log {RUN_MEMBER} lists")
+        _check_declared(f, [zf.getinfo(m) for m in members])
+        log = {}
+        for e in entries:
+            arr, digest = _read_array(f, zf, e["member"])
+            if digest != e["sha256"]:
+                raise RunFileError(f"{f}: {e['member']} (log {e['key']!r}) does not match its checksum: not this run's")
+            log[e["key"]] = arr
+        return cls(name, metrics, None if meta.get("log") is None else log, info)
+
+    @classmethod
+    def _from_legacy(cls, js: Path, npz: Path) -> "FlightResult":
+        # The format before one file per run: stem.json (metrics) beside stem.npz (logs).
+        with _reading(js):
+            if js.stat().st_size > MAX_JSON_BYTES:
+                raise RunFileError(f"{js}: larger than {MAX_JSON_BYTES} bytes")
+            meta = _parse_json(js, js.read_bytes())
+            name, metrics, info = _checked_meta(js, meta)
         log = None
-        if npz.exists():
-            try:
-                # Opened here so that it is closed even when numpy fails to read it.
-                with open(npz, "rb") as fh, np.load(fh) as f:
-                    log = {k: f[k] for k in f.files}
-            except (ValueError, OSError, zipfile.BadZipFile, EOFError) as e:
-                raise ValueError(f"{npz}: not a saved FlightResult log: {e}") from None
-        return cls(meta["name"], from_json(meta["metrics"]), log, from_json(meta.get("info", {})))
+        if npz.is_file():
+            with _reading(npz):
+                with open(npz, "rb") as fh, zipfile.ZipFile(fh) as zf:
+                    names = zf.namelist()
+                    if RUN_MEMBER in names:
+                        raise RunFileError(f"{js} predates the run format and {npz}, beside it, is a newer run: "
+                                           f"load {npz}")
+                    if len(names) != len(set(names)) or not all(n.endswith(".npy") for n in names):
+                        raise RunFileError(f"{npz}: not the logs of {js} (members other than .npy arrays)")
+                    infos = [zf.getinfo(n) for n in names]
+                    _check_declared(npz, infos)
+                    log = {n[:-4]: _read_array(npz, zf, n)[0] for n in names}
+        return cls(name, metrics, log, info)
 
     def __repr__(self) -> str:
         n = 0 if self.log is None else len(self.log.get("t", ()))
         return f"FlightResult(name={self.name!r}, samples={n}, duration={self.metrics.get('duration')})"
 
 
+class RunFileError(ValueError):
+    """A saved run that cannot be read; the message names the file and what is wrong."""
+
+
+#: The member of a run file that holds its name, metrics, info and the list of its log arrays.
+RUN_MEMBER = "run.json"
+FORMAT, VERSION = "quadarc-run", 1
+#: What load reads, checked from the zip's headers before anything is read (save refuses more):
+#: the run.json member's size, its nesting, the number of log arrays and their total size.
+MAX_JSON_BYTES = 16 * 2**20
+MAX_JSON_DEPTH = 64
+MAX_LOG_ARRAYS = 1024
+MAX_LOG_BYTES = 4 * 2**30
+#: dtype kinds a log array may have: booleans, integers, unsigned, floats, complex.
+_LOG_KINDS = "biufc"
+_IO_ERRORS = (zipfile.BadZipFile, zlib.error, EOFError, ValueError, OSError, NotImplementedError, RuntimeError,
+              KeyError, IndexError, OverflowError, struct.error, SyntaxError, TypeError)
+
+
+def run_file(path: Any) -> Path:
+    """The file ``save(path)`` writes: ``path`` if its name ends in ``.npz``, else ``path`` with
+    ``.npz`` appended (``run.v1`` -> ``run.v1.npz``)."""
+    p = _path(path)
+    return p if p.name.endswith(".npz") else p.with_name(p.name + ".npz")
+
+
+class _Hashing:
+    """A writable that passes bytes on and hashes them."""
+
+    def __init__(self, fh: Any):
+        self._fh, self._h = fh, hashlib.sha256()
+
+    def write(self, b: Any) -> int:
+        self._h.update(b)
+        return self._fh.write(b)
+
+    def digest(self) -> str:
+        return self._h.hexdigest()
+
+
+@contextlib.contextmanager
+def _reading(f: Path) -> Iterator[None]:
+    """Every failure to make sense of ``f`` becomes a RunFileError naming it; a file that is not
+    there or cannot be opened stays the system's OSError."""
+    try:
+        yield
+    except RunFileError:
+        raise
+    except (FileNotFoundError, PermissionError, IsADirectoryError):
+        raise
+    except _IO_ERRORS as e:
+        raise RunFileError(f"{f}: not a readable quadarc run ({type(e).__name__}: {e})") from None
+
+
+def _depth(text: str) -> int:
+    """How deep the JSON text's arrays and objects nest (strings skipped), without parsing it."""
+    deepest = depth = 0
+    for m in _JSON_TOKENS.finditer(text):
+        t = m.group()
+        if t in "[{":
+            depth += 1
+            deepest = max(deepest, depth)
+        elif t in "]}":
+            depth -= 1
+    return deepest
+
+
+_JSON_TOKENS = re.compile(r'"(?:[^"\\]|\\.)*"?|[\[\]{}]')
+
+
+def _parse_json(f: Path, data: bytes) -> Any:
+    try:
+        text = data.decode("utf-8")
+        if _depth(text) > MAX_JSON_DEPTH:
+            raise RunFileError(f"{f}: JSON nested deeper than {MAX_JSON_DEPTH} levels")
+        return from_json(json.loads(text))
+    except (UnicodeDecodeError, json.JSONDecodeError, RecursionError) as e:
+        raise RunFileError(f"{f}: not a saved FlightResult (not JSON: {e})") from None
+
+
+def _checked_meta(f: Path, meta: Any) -> tuple[str, dict, dict]:
+    if not (isinstance(meta, dict) and isinstance(meta.get("name"), str) and isinstance(meta.get("metrics"), dict)
+            and isinstance(meta.get("info", {}), dict)):
+        raise RunFileError(f"{f}: not a saved FlightResult (needs 'name', 'metrics' and 'info')")
+    return meta["name"], meta["metrics"], meta.get("info", {})
+
+
+def _run_json(r: FlightResult) -> dict:
+    """The run's name, metrics and info as they go into run.json, checked as load checks them."""
+    meta = {"format": FORMAT, "version": VERSION, "name": r.name, "metrics": to_json(r.metrics), "info": to_json(r.info)}
+    try:
+        text = json.dumps(meta, sort_keys=True)
+    except (TypeError, ValueError) as e:
+        raise TypeError(f"metrics and info must hold numbers, strings, lists and dicts only: {e}") from None
+    except RecursionError:
+        raise ValueError(f"metrics and info nest deeper than {MAX_JSON_DEPTH} levels") from None
+    if _depth(text) > MAX_JSON_DEPTH - 1 or len(text.encode("utf-8", "surrogatepass")) > MAX_JSON_BYTES // 2:
+        raise ValueError(f"metrics and info must nest at most {MAX_JSON_DEPTH - 1} levels and hold at most "
+                         f"{MAX_JSON_BYTES // 2} bytes of JSON")
+    return meta
+
+
+def _read_member(f: Path, zf: zipfile.ZipFile, member: str, limit: int) -> bytes:
+    info = zf.getinfo(member)
+    if info.file_size > limit:
+        raise RunFileError(f"{f}: {member} declares {info.file_size} bytes, more than {limit}")
+    return zf.read(info)
+
+
+def _check_declared(f: Path, infos: list[zipfile.ZipInfo]) -> None:
+    total = sum(i.file_size for i in infos)
+    if len(infos) > MAX_LOG_ARRAYS or total > MAX_LOG_BYTES:
+        raise RunFileError(f"{f}: declares {len(infos)} log arrays of {total} bytes in all, more than "
+                           f"{MAX_LOG_ARRAYS} arrays or {MAX_LOG_BYTES} bytes")
+
+
+class _HashingReader:
+    def __init__(self, fh: Any):
+        self._fh, self._h, self.count = fh, hashlib.sha256(), 0
+
+    def read(self, n: int = -1) -> bytes:
+        b = self._fh.read(n)
+        self._h.update(b)
+        self.count += len(b)
+        return b
+
+
+def _read_array(f: Path, zf: zipfile.ZipFile, member: str) -> tuple[np.ndarray, str]:
+    """One .npy member, its header checked against the member's declared size before the
+    array is allocated; the array and the SHA-256 of the member's bytes."""
+    info = zf.getinfo(member)
+    with zf.open(info) as raw:
+        fh = _HashingReader(raw)
+        version = np.lib.format.read_magic(fh)
+        if version == (1, 0):
+            shape, fortran, dtype = np.lib.format.read_array_header_1_0(fh)
+        elif version in ((2, 0), (3, 0)):
+            shape, fortran, dtype = np.lib.format.read_array_header_2_0(fh)
+        else:
+            raise RunFileError(f"{f}: {member} is an .npy of unknown version {version}")
+        if dtype.kind not in _LOG_KINDS or dtype.hasobject or dtype.itemsize == 0:
+            raise RunFileError(f"{f}: {member} holds dtype {dtype}, not booleans or numbers")
+        count = math.prod(shape)
+        if count * dtype.itemsize != info.file_size - fh.count:
+            raise RunFileError(f"{f}: {member} declares shape {shape} of {dtype} ({count * dtype.itemsize} bytes) "
+                               f"but holds {info.file_size - fh.count} bytes")
+        arr = np.empty(shape, dtype=dtype, order="F" if fortran else "C")
+        flat = arr.reshape(-1, order="A").view(np.uint8)  # the array's own memory, byte by byte
+        done = 0
+        while done < flat.size:
+            b = fh.read(min(1 << 20, flat.size - done))
+            if not b:
+                raise RunFileError(f"{f}: {member} ends early")
+            flat[done:done + len(b)] = np.frombuffer(b, np.uint8)
+            done += len(b)
+        if fh.read(1):
+            raise RunFileError(f"{f}: {member} holds more than its header declares")
+        return arr, fh._h.hexdigest()
+
+
 def _path(path: Any) -> Path:
     if not isinstance(path, (str, os.PathLike)):
         raise TypeError(f"path must be a str or a path, got {type(path).__name__}")
-    p = Path(path)
-    if p.name in ("", ".", ".."):
-        raise ValueError(f"path must name a file, got {str(path)!r}")
+    raw = os.fspath(path)
+    if not isinstance(raw, str):
+        raise TypeError(f"path must be a str or a path, got a bytes path {raw!r}")
+    p = Path(raw)
+    if os.path.basename(raw) in ("", ".", "..") or p.name in ("", ".", ".."):
+        raise ValueError(f"path must name a file, got {raw!r}")
     return p
