@@ -17,6 +17,8 @@ from pathlib import Path
 from typing import Any, Sequence
 
 from quadarc import catalog
+from quadarc._checks import noise_seed
+from quadarc._files import Staged, check_writable, safe_stem, write_text
 from quadarc.outcome import describe, failed
 from quadarc.report import COLUMNS, EXPERIMENT_COLUMNS, to_markdown, write_tables
 from quadarc.scenario import Scenario
@@ -66,21 +68,28 @@ def _scenario_for_run(args: argparse.Namespace) -> Scenario:
         if args.controller is not None and not builder_takes_controller and args.controller != sc.controller:
             sc = sc.replace(controller=args.controller, controller_params={})
     if args.seed is not None:
-        sc = sc.replace(seed=args.seed)
+        sc = sc.replace(seed=noise_seed(args.seed))
     return sc
 
 
 def cmd_run(args: argparse.Namespace) -> int:
     sc = _scenario_for_run(args)
-    r = simulate(sc, warn=False)
-    out = Path(args.out)
-    stem = out / sc.name
+    # The scenario's name is a label, never a path: the files are named by its safe stem.
+    stem = safe_stem(sc.name)
     # Two or more events read as pick-up and drop (the experiment's table); else one event.
     columns = EXPERIMENT_COLUMNS if len(sc.events) >= 2 else COLUMNS
-    paths = [r.save(stem), *write_tables({sc.name: r}, out / f"{sc.name}_metrics", columns)]
-    fig = r.plot("overview")
-    fig.savefig(out / f"{sc.name}.png", dpi=120)
-    paths.append(out / f"{sc.name}.png")
+    # Creating the staging folder in --out checks that --out is a writable folder, before the flight.
+    with Staged(Path(args.out)) as staged:
+        r = simulate(sc, warn=False)
+        r.save(staged.path / stem)
+        write_tables({sc.name: r}, staged.path / f"{stem}_metrics", columns)
+        fig = r.plot("overview")
+        fig.savefig(staged.path / f"{stem}.png", dpi=120)
+        import matplotlib.pyplot as plt  # imported already by plot()
+
+        plt.close(fig)
+        staged.commit()
+    paths = [staged.root / f"{stem}{s}" for s in (".npz", "_metrics.md", "_metrics.csv", "_metrics.json", ".png")]
     print(to_markdown({sc.name: r}, columns))
     print(f"outcome: {describe(r.metrics)}" + ("  (FAILED)" if failed(r.metrics) else ""))
     if r.metrics["theta_outside_box"]:
@@ -107,8 +116,13 @@ def cmd_tune(args: argparse.Namespace) -> int:
 def cmd_faults(args: argparse.Namespace) -> int:
     from quadarc import faults
 
+    seed = noise_seed(args.seed)
+    out = Path(args.out)
+    if out.name in ("", ".", "..") or out.is_dir():
+        raise ValueError(f"--out must name a file, got {args.out!r}")
+    check_writable(out.parent)
     t0 = time.perf_counter()
-    table, _ = faults.fault_table(seed=args.seed, progress=lambda i, n, label: _progress(i, n, label, t0))
+    table, _ = faults.fault_table(seed=seed, progress=lambda i, n, label: _progress(i, n, label, t0))
     text = (
         "# Faults and disturbances: which controller survives, with what tracking error\n\n"
         "Written by `quadarc faults --out docs/faults.md` (seed %d); the flights are defined in\n"
@@ -116,9 +130,7 @@ def cmd_faults(args: argparse.Namespace) -> int:
         "outcome ok, tilt below %.1f rad throughout, and within %.1f m of the final setpoint at the end.\n\n"
         % (args.seed, faults.MAX_TILT, faults.END_TOLERANCE)
     ) + table
-    out = Path(args.out)
-    out.parent.mkdir(parents=True, exist_ok=True)
-    out.write_text(text)
+    write_text(out, text)
     print(table)
     print(f"wrote: {out}")
     return 0

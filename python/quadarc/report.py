@@ -9,6 +9,7 @@ import math
 from pathlib import Path
 from typing import Any, Mapping, Sequence
 
+from quadarc._files import write_text
 from quadarc._json import to_json
 from quadarc.outcome import describe
 from quadarc.result import FlightResult
@@ -101,10 +102,11 @@ def to_csv(results: Mapping[str, FlightResult], columns: Columns = COLUMNS) -> s
 
 
 def write_tables(results: Mapping[str, FlightResult], stem: Path, columns: Columns = COLUMNS) -> list[Path]:
-    """Write stem.md, stem.csv and stem.json (the full metrics of every flight)."""
+    """Write stem.md, stem.csv and stem.json (the full metrics of every flight), each
+    atomically; the suffixes are appended (``hop.v2_metrics`` -> ``hop.v2_metrics.json``)."""
     stem.parent.mkdir(parents=True, exist_ok=True)
-    md, cs, js = stem.with_suffix(".md"), stem.with_suffix(".csv"), stem.with_suffix(".json")
-    md.write_text(to_markdown(results, columns))
-    cs.write_text(to_csv(results, columns))
-    js.write_text(json.dumps({k: to_json(r.metrics) for k, r in results.items()}, indent=2, sort_keys=True))
+    md, cs, js = (stem.with_name(stem.name + s) for s in (".md", ".csv", ".json"))
+    write_text(md, to_markdown(results, columns))
+    write_text(cs, to_csv(results, columns))
+    write_text(js, json.dumps({k: to_json(r.metrics) for k, r in results.items()}, indent=2, sort_keys=True))
     return [md, cs, js]

@@ -1,0 +1,131 @@
+"""Issue 17, the command line's files: `quadarc run` writes only inside --out, under names that
+are never paths and never collide, and checks its arguments before the flight."""
+
+import contextlib
+import io
+import json
+import os
+from pathlib import Path
+
+import pytest
+from hypothesis import given
+from hypothesis import strategies as st
+
+from quadarc import FlightResult, cli
+from quadarc._files import MAX_STEM, safe_stem
+
+
+def run_cli(*argv):
+    err = io.StringIO()
+    with contextlib.redirect_stderr(err), contextlib.redirect_stdout(io.StringIO()):
+        code = cli.main([str(a) for a in argv])
+    return code, err.getvalue()
+
+
+def scenario_file(tmp_path, name, file="s.toml"):
+    f = tmp_path / file
+    f.write_text(f"duration = 0.3\nname = {json.dumps(name)}\n")
+    return f
+
+
+def tree(root):
+    return sorted(str(p.relative_to(root)) for p in Path(root).rglob("*"))
+
+
+@given(name=st.text())
+def test_a_safe_stem_is_one_file_name_inside_the_folder(name):
+    stem = safe_stem(name)
+    assert 0 < len(stem) <= MAX_STEM and not stem.startswith(".")
+    assert all(c.isascii() and (c.isalnum() or c in "._-") for c in stem)
+    assert os.path.basename(stem) == stem and os.path.normpath(os.path.join("out", stem)) == os.path.join("out", stem)
+
+
+@pytest.mark.parametrize("name, stem", [
+    ("../../../../elsewhere/escaped", "_.._.._.._elsewhere_escaped"),
+    ("", "run"), ("..", "run"), ("/", "_"), ("a/b/c", "a_b_c"), ("/etc/passwd", "_etc_passwd"), ("a\\b", "a_b"),
+    (".hidden", "hidden"), ("Höhe 2 m", "H_he_2_m"), ("hop.v2", "hop.v2"), ("x" * 300, "x" * MAX_STEM),
+])
+def test_run_writes_only_inside_out_under_the_safe_stem(tmp_path, name, stem):
+    # Before: "../../../../elsewhere/escaped" wrote outside --out, "" beside it, "/" made folders.
+    work = tmp_path / "a" / "b" / "c" / "d"
+    work.mkdir(parents=True)
+    f = scenario_file(work, name)
+    before = tree(tmp_path)
+    out = work / "out"
+    assert run_cli("run", f, "--out", out)[0] == 0
+    written = sorted(set(tree(tmp_path)) - set(before))
+    expected = [stem + s for s in (".npz", ".png", "_metrics.csv", "_metrics.json", "_metrics.md")]
+    assert written == sorted(["a/b/c/d/out"] + [f"a/b/c/d/out/{e}" for e in expected])
+    r = FlightResult.load(out / stem)
+    assert r.name == name
+    assert set(json.loads((out / f"{stem}_metrics.json").read_text())) == {name}
+
+
+def test_a_dotted_name_keeps_the_run_and_its_table_apart(tmp_path):
+    # Before: name "hop.v2": the table's hop.json overwrote the run's hop.json; load failed.
+    out = tmp_path / "out"
+    assert run_cli("run", scenario_file(tmp_path, "hop.v2"), "--out", out)[0] == 0
+    assert run_cli("run", scenario_file(tmp_path, "hop.v3", "t.toml"), "--out", out)[0] == 0
+    assert FlightResult.load(out / "hop.v2").name == "hop.v2"
+    assert FlightResult.load(out / "hop.v3.npz").name == "hop.v3"
+    assert json.loads((out / "hop.v2_metrics.json").read_text()).keys() == {"hop.v2"}
+
+
+@pytest.fixture
+def no_flight(monkeypatch):
+    def simulate(*a, **k):
+        raise AssertionError("flew before checking the arguments")
+    monkeypatch.setattr(cli, "simulate", simulate)
+
+
+@pytest.mark.parametrize("seed", ["-1", str(2**64)])
+def test_run_checks_the_seed_before_flying(tmp_path, no_flight, seed):
+    code, err = run_cli("run", "paper-simulation", "--seed", seed, "--out", tmp_path)
+    assert code == 2 and "seed" in err
+
+
+def test_run_checks_out_before_flying(tmp_path, no_flight):
+    blocker = tmp_path / "file"
+    blocker.write_text("")
+    for out in (blocker, blocker / "sub"):
+        code, err = run_cli("run", "paper-simulation", "--out", out)
+        assert code == 2 and str(blocker) in err
+    assert tree(tmp_path) == ["file"]
+
+
+@pytest.mark.skipif(os.geteuid() == 0, reason="root writes into read-only folders")
+def test_run_checks_that_out_is_writable_before_flying(tmp_path, no_flight):
+    ro = tmp_path / "ro"
+    ro.mkdir()
+    ro.chmod(0o500)
+    try:
+        code, err = run_cli("run", "paper-simulation", "--out", ro)
+        assert code == 2 and str(ro) in err
+    finally:
+        ro.chmod(0o700)
+
+
+def test_a_failed_run_leaves_out_as_it_was(tmp_path, monkeypatch):
+    out = tmp_path / "out"
+    f = scenario_file(tmp_path, "hop")
+    assert run_cli("run", f, "--out", out)[0] == 0
+    before = {p: (out / p).read_bytes() for p in tree(out)}
+
+    def fail(*a, **k):
+        raise OSError(28, "No space left on device")
+    monkeypatch.setattr(cli, "write_tables", fail)
+    code, err = run_cli("run", f, "--seed", "3", "--out", out)
+    assert code == 2 and "No space" in err
+    assert {p: (out / p).read_bytes() for p in tree(out)} == before
+
+
+def test_faults_checks_its_arguments_before_flying(tmp_path, monkeypatch):
+    from quadarc import faults
+
+    def fault_table(*a, **k):
+        raise AssertionError("flew before checking the arguments")
+    monkeypatch.setattr(faults, "fault_table", fault_table)
+    assert run_cli("faults", "--seed", "-1", "--out", tmp_path / "f.md")[0] == 2
+    assert run_cli("faults", "--out", tmp_path)[0] == 2
+    (tmp_path / "file").write_text("")
+    assert run_cli("faults", "--out", tmp_path / "file" / "f.md")[0] == 2
