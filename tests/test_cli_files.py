@@ -1,5 +1,5 @@
 """Issue 17, the command line's files: `quadarc run` writes only inside --out, under names that
-are never paths and never collide, and checks its arguments before the flight."""
+are never paths and never collide; run and reproduce check their arguments before any flight."""
 
 import contextlib
 import io
@@ -11,7 +11,7 @@ import pytest
 from hypothesis import given
 from hypothesis import strategies as st
 
-from quadarc import FlightResult, cli
+from quadarc import FlightResult, cli, experiment
 from quadarc._files import MAX_STEM, safe_stem
 
 
@@ -76,33 +76,47 @@ def no_flight(monkeypatch):
     def simulate(*a, **k):
         raise AssertionError("flew before checking the arguments")
     monkeypatch.setattr(cli, "simulate", simulate)
+    monkeypatch.setattr(experiment, "simulate", simulate)
 
 
+COMMANDS = {"run": ["run", "paper-simulation"], "reproduce": ["reproduce"]}
+
+
+@pytest.mark.parametrize("command", COMMANDS)
 @pytest.mark.parametrize("seed", ["-1", str(2**64)])
-def test_run_checks_the_seed_before_flying(tmp_path, no_flight, seed):
-    code, err = run_cli("run", "paper-simulation", "--seed", seed, "--out", tmp_path)
-    assert code == 2 and "seed" in err
+def test_the_seed_is_checked_before_flying_or_writing(tmp_path, no_flight, command, seed):
+    # Before: reproduce --seed -1 failed only after all the flights ran.
+    code, err = run_cli(*COMMANDS[command], "--seed", seed, "--out", tmp_path / "new")
+    assert code == 2 and "seed" in err and not (tmp_path / "new").exists()
 
 
-def test_run_checks_out_before_flying(tmp_path, no_flight):
+@pytest.mark.parametrize("command", COMMANDS)
+def test_the_output_folder_is_checked_before_flying(tmp_path, no_flight, command):
+    # Before: an --out that cannot be written failed only after all the flights ran.
     blocker = tmp_path / "file"
     blocker.write_text("")
     for out in (blocker, blocker / "sub"):
-        code, err = run_cli("run", "paper-simulation", "--out", out)
+        code, err = run_cli(*COMMANDS[command], "--out", out)
         assert code == 2 and str(blocker) in err
     assert tree(tmp_path) == ["file"]
 
 
 @pytest.mark.skipif(os.geteuid() == 0, reason="root writes into read-only folders")
-def test_run_checks_that_out_is_writable_before_flying(tmp_path, no_flight):
+@pytest.mark.parametrize("command", COMMANDS)
+def test_the_output_folder_is_checked_writable_before_flying(tmp_path, no_flight, command):
     ro = tmp_path / "ro"
     ro.mkdir()
     ro.chmod(0o500)
     try:
-        code, err = run_cli("run", "paper-simulation", "--out", ro)
+        code, err = run_cli(*COMMANDS[command], "--out", ro)
         assert code == 2 and str(ro) in err
     finally:
         ro.chmod(0o700)
+
+
+def test_reproduce_takes_a_path_for_out():
+    with pytest.raises(TypeError, match="out"):
+        experiment.reproduce(3)
 
 
 def test_a_failed_run_leaves_out_as_it_was(tmp_path, monkeypatch):

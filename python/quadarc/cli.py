@@ -40,7 +40,7 @@ def cmd_reproduce(args: argparse.Namespace) -> int:
     from quadarc.experiment import reproduce
 
     t0 = time.perf_counter()
-    rep = reproduce(Path(args.out), progress=lambda i, n, label: _progress(i, n, label, t0), seed=args.seed)
+    rep = reproduce(args.out, progress=lambda i, n, label: _progress(i, n, label, t0), seed=args.seed)
     print(rep.summary)
     print("wrote:")
     for p in rep.written:

@@ -1,15 +1,23 @@
 """The reproduction: the paper's simulation and experiment, both controllers on the same
 flights and noise, variants, and the sensitivity of the ARC-vs-PID ranking to the PID's
 altitude stiffness. ``reproduce(out)`` writes the figures and tables; ``quadarc reproduce``
-calls it."""
+calls it.
+
+The seed and the output folder are checked before any flight. Everything is written into a
+hidden folder inside ``out`` and moved into ``out`` only when all of it is there, report.md
+removed first and moved in last (quadarc._files.Staged): an interrupted or failed run leaves
+``out`` as it was, and a folder with report.md holds one complete reproduction."""
 
 from __future__ import annotations
 
+import os
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Callable
 
 from quadarc import catalog, plotting
+from quadarc._checks import noise_seed
+from quadarc._files import Staged, safe_stem, write_text
 from quadarc.outcome import describe, failed
 from quadarc.report import EXPERIMENT_COLUMNS, event_metric, markdown_table, to_markdown, write_tables
 from quadarc.result import FlightResult
@@ -17,7 +25,7 @@ from quadarc.scenario import Scenario
 from quadarc.simulate import simulate
 from quadarc.tuning import pid_params, tuned_gains
 
-__all__ = ["SENSITIVITY_FACTORS", "Reproduction", "reproduce"]
+__all__ = ["REPORT", "SENSITIVITY_FACTORS", "Reproduction", "reproduce"]
 
 #: Factors on the tuned PID's altitude pole λ_z (kpz = 3λ², kiz = λ³, kdz = 3λ).
 SENSITIVITY_FACTORS = (0.3, 0.35, 0.4, 0.5, 0.75, 1.0, 1.25, 1.5)
@@ -50,8 +58,26 @@ def _pid_with_altitude_factor(factor: float) -> dict[str, float]:
     return pid_params(lam_z * factor, omega_a, lam_xy)
 
 
-def reproduce(out: Path, progress: Progress | None = None, seed: int = 0) -> Reproduction:
-    out.mkdir(parents=True, exist_ok=True)
+def reproduce(out: str | os.PathLike, progress: Progress | None = None, seed: int = 0) -> Reproduction:
+    """Fly every flight of the reproduction and write its figures, tables, runs and report.md
+    into ``out`` (created if need be); what was written and the summary."""
+    seed = noise_seed(seed)
+    if not isinstance(out, (str, os.PathLike)):
+        raise TypeError(f"out must be a str or a path, got {type(out).__name__}")
+    # The staging folder inside out: creating it checks that out is a writable folder.
+    with Staged(Path(out)) as staged:
+        rep = _reproduce(staged.path, progress, seed)
+        rel = [p.relative_to(staged.path) for p in rep.written]
+        staged.commit(last=[REPORT])
+    rep.written = [staged.root / p for p in rel]
+    return rep
+
+
+#: The file a complete reproduction ends with (removed first, written last).
+REPORT = "report.md"
+
+
+def _reproduce(out: Path, progress: Progress | None, seed: int) -> Reproduction:
     rep = Reproduction()
     exp = catalog.paper_experiment
     groups: dict[str, dict[str, Scenario]] = {
@@ -117,15 +143,19 @@ def reproduce(out: Path, progress: Progress | None = None, seed: int = 0) -> Rep
     if lost_rows:
         sens_md += (f"At factor(s) {', '.join(lost_rows)} the PID's flight fails (outcome not ok): "
                     "its drifts there measure the failure, not a drift.\n")
-    (out / "sensitivity.md").write_text(sens_md)
-    w.append(out / "sensitivity.md")
+    w.append(write_text(out / "sensitivity.md", sens_md))
     w.append(plotting.sensitivity_figure(list(SENSITIVITY_FACTORS), pid_d, arc_d, out / "fig_sensitivity_pid_altitude.png",
              "Ranking against the PID's altitude stiffness (experiment)",
              pid_failed=[failed(r.metrics) for r in sens.values()]))
+    stems: dict[str, str] = {}
     for group in res.values():
         for label, r in group.items():
             slug = "".join(c if c.isalnum() else "_" for c in label.lower()).strip("_")
-            w.append(r.save(out / "runs" / f"{r.name}__{slug}"))
+            stem = safe_stem(f"{r.name}__{slug}")
+            if stem in stems:
+                raise ValueError(f"the runs of {stems[stem]!r} and {label!r} would both be runs/{stem}.npz")
+            stems[stem] = label
+            w.append(r.save(out / "runs" / stem))
 
     rep.summary = (
         "## Paper simulation (ideal sensing)\n\n" + to_markdown(sim)
@@ -137,8 +167,7 @@ def reproduce(out: Path, progress: Progress | None = None, seed: int = 0) -> Rep
     n_failed = sum(failed(r.metrics) for group in res.values() for r in group.values())
     rep.outcomes = f"outcomes ({n_failed} of {len(lines)} flights failed):\n" + "\n".join(lines)
     rep.summary += "\n## Outcomes\n\n```\n" + rep.outcomes + "\n```\n"
-    (out / "report.md").write_text("# quadarc reproduction\n\n" + rep.summary)
-    w.append(out / "report.md")
+    w.append(write_text(out / REPORT, "# quadarc reproduction\n\n" + rep.summary))
     return rep
 
 
