@@ -248,6 +248,28 @@ def test_a_small_zip_declaring_two_billion_values_is_refused_before_allocating(t
     assert peak < 10 * 2**20 and str(p) in str(info.value)
 
 
+def _raw_npy(header, version=b"\x01\x00"):
+    return b"\x93NUMPY" + version + len(header).to_bytes(2, "little") + header
+
+
+@pytest.mark.parametrize("member", [
+    _raw_npy(b"\x93'descr': '<f8', 'fortran_order': False, 'shape': (2,), }\n" + b"\0" * 16),  # SyntaxError
+    _raw_npy(b"{'descr': '<f8', 'fortran_order': False, 'shape': (2,\n"),  # tokenize.TokenError
+    _raw_npy(b"{'descr': '<f8'}\n"),  # keys missing
+    _raw_npy(b"{'descr': 'xyz', 'fortran_order': False, 'shape': (1,), }\n"),  # no such dtype
+    _raw_npy(b"{'descr': '<f8', 'fortran_order': False, 'shape': (-1,), }\n"),  # negative dimension
+    _raw_npy(b"{}", version=b"\x09\x09"),  # unknown version
+    b"\x93NUMPY",  # cut short
+])
+def test_a_malformed_npy_header_with_a_valid_crc_is_a_value_error(tmp_path, member):
+    # Found by the corruption test: a byte flipped where the zip still reads, numpy's header
+    # parser raising SyntaxError or tokenize.TokenError.
+    (tmp_path / "r.json").write_text('{"name": "x", "metrics": {}, "info": {}}')
+    write_zip(tmp_path / "r.npz", [("t.npy", member)])
+    with pytest.raises(RunFileError, match="r.npz"):
+        FlightResult.load(tmp_path / "r")
+
+
 def test_declared_sizes_beyond_the_bound_are_refused_from_the_headers(tmp_path, monkeypatch):
     p = flown().save(tmp_path / "r")
     monkeypatch.setattr(result, "MAX_LOG_BYTES", 1000)

@@ -9,9 +9,7 @@ import json
 import math
 import os
 import re
-import struct
 import zipfile
-import zlib
 from pathlib import Path
 from typing import Any, Iterator, Mapping
 
@@ -154,7 +152,8 @@ class FlightResult:
         for k, v in log or ():
             if v.dtype.kind not in _LOG_KINDS or v.dtype.hasobject:
                 raise TypeError(f"log[{k!r}] must be an array of booleans or numbers, got dtype {v.dtype}")
-        total = sum(v.nbytes for _, v in log or ())
+        # What load will see declared: the data and each .npy header (numpy caps one at 10⁴ bytes).
+        total = sum(v.nbytes + 10_000 for _, v in log or ())
         if total > MAX_LOG_BYTES or len(log or ()) > MAX_LOG_ARRAYS:
             raise ValueError(f"{p}: the log ({len(log or ())} arrays, {total} bytes) exceeds what load reads back "
                              f"({MAX_LOG_ARRAYS} arrays, {MAX_LOG_BYTES} bytes)")
@@ -270,8 +269,6 @@ MAX_LOG_ARRAYS = 1024
 MAX_LOG_BYTES = 4 * 2**30
 #: dtype kinds a log array may have: booleans, integers, unsigned, floats, complex.
 _LOG_KINDS = "biufc"
-_IO_ERRORS = (zipfile.BadZipFile, zlib.error, EOFError, ValueError, OSError, NotImplementedError, RuntimeError,
-              KeyError, IndexError, OverflowError, struct.error, SyntaxError, TypeError)
 
 
 def run_file(path: Any) -> Path:
@@ -298,14 +295,17 @@ class _Hashing:
 @contextlib.contextmanager
 def _reading(f: Path) -> Iterator[None]:
     """Every failure to make sense of ``f`` becomes a RunFileError naming it; a file that is not
-    there or cannot be opened stays the system's OSError."""
+    there or cannot be opened stays the system's OSError, and MemoryError stays itself.
+
+    Any Exception: hostile bytes make zipfile, zlib and numpy's .npy header parser raise an
+    open-ended list of types (BadZipFile, zlib.error, EOFError, NotImplementedError for an
+    unknown compression, RuntimeError for an "encrypted" member, SyntaxError and
+    tokenize.TokenError from the header's literal, KeyError, struct.error, ...)."""
     try:
         yield
-    except RunFileError:
+    except (RunFileError, FileNotFoundError, PermissionError, IsADirectoryError, MemoryError):
         raise
-    except (FileNotFoundError, PermissionError, IsADirectoryError):
-        raise
-    except _IO_ERRORS as e:
+    except Exception as e:
         raise RunFileError(f"{f}: not a readable quadarc run ({type(e).__name__}: {e})") from None
 
 
