@@ -150,9 +150,12 @@ def build_parser() -> argparse.ArgumentParser:
     r.add_argument("--seed", type=int, default=0, help="sensor-noise seed of the experiment (default: 0)")
     r.set_defaults(func=cmd_reproduce)
     run = sub.add_parser("run", help="fly one scenario: a built-in name (see 'quadarc list') or a TOML file",
-                         description="Fly one scenario and write its logs (.npz), metrics (.json, .md, .csv) and an "
-                                     "overview figure. SCENARIO is a built-in name or a TOML file (see the docstring of "
-                                     "quadarc.scenario_file for the schema).")
+                         description="Fly one scenario and write, inside --out, its run file (STEM.npz: logs and "
+                                     "metrics), its metrics tables (STEM_metrics.md, .csv, .json) and an overview figure "
+                                     "(STEM.png); STEM is the scenario's name with every character but ASCII letters, "
+                                     "digits, '.', '-' and '_' made '_', leading dots dropped ('run' if empty). SCENARIO "
+                                     "is a built-in name or a TOML file (see the docstring of quadarc.scenario_file for "
+                                     "the schema).")
     run.add_argument("scenario", metavar="SCENARIO", help="a built-in scenario name or a .toml file")
     run.add_argument("--controller", choices=("arc", "pid"), help="fly this controller instead")
     run.add_argument("--payload", type=float, help="payload mass in kg (built-in scenarios)")
