@@ -22,9 +22,9 @@ def run_cli(*argv):
     return code, err.getvalue()
 
 
-def scenario_file(tmp_path, name, file="s.toml"):
+def scenario_file(tmp_path, name, file="s.toml", duration=0.3):
     f = tmp_path / file
-    f.write_text(f"duration = 0.3\nname = {json.dumps(name)}\n")
+    f.write_text(f"duration = {duration}\nname = {json.dumps(name)}\n")
     return f
 
 
@@ -128,7 +128,7 @@ def test_a_failed_run_leaves_out_as_it_was(tmp_path, monkeypatch):
     def fail(*a, **k):
         raise OSError(28, "No space left on device")
     monkeypatch.setattr(cli, "write_tables", fail)
-    code, err = run_cli("run", f, "--seed", "3", "--out", out)
+    code, err = run_cli("run", scenario_file(tmp_path, "hop", "longer.toml", duration=0.4), "--out", out)
     assert code == 2 and "No space" in err
     assert {p: (out / p).read_bytes() for p in tree(out)} == before
 
