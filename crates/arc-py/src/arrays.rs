@@ -109,6 +109,13 @@ pub fn integer(obj: &Bound<'_, PyAny>, name: &str, lo: i64, hi: i64) -> PyResult
     Ok(v)
 }
 
+/// A str from `obj`; a TypeError naming `name`.
+pub fn string(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<String> {
+    obj.extract::<String>().map_err(|_| {
+        PyTypeError::new_err(format!("{name} must be a string, got {}", type_name(obj)))
+    })
+}
+
 /// A bool from `obj` (Python's bool or numpy's bool_ only); a TypeError naming `name`.
 pub fn boolean(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<bool> {
     if !is_bool(obj) {

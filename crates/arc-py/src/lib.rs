@@ -7,6 +7,7 @@
 mod arrays;
 mod control;
 mod design;
+mod dict;
 mod errors;
 mod estimator;
 mod flight;

@@ -1,0 +1,103 @@
+//! A scenario's setpoint profiles and its events' triggers and actions, from the tuples
+//! python/quadarc/scenario.py writes.
+
+use pyo3::exceptions::PyTypeError;
+use pyo3::prelude::*;
+
+use arc_core::reference::{Profile, Setpoint};
+use arc_core::sim::events::{Action, Trigger};
+use arc_core::{Disturbance, Payload};
+
+use crate::arrays::{real, string, vector};
+use crate::errors::{param, param_at, ParameterError};
+
+/// Item `i` of an event's tuple, or an error naming the tuple and saying how long it must be.
+fn item<'py>(
+    obj: &Bound<'py, PyAny>,
+    i: usize,
+    what: &str,
+    need: usize,
+) -> PyResult<Bound<'py, PyAny>> {
+    obj.get_item(i).map_err(|_| {
+        ParameterError::new_err(format!(
+            "{what} must be a tuple of {need} items (kind first)"
+        ))
+    })
+}
+
+pub fn profile(obj: &Bound<'_, PyAny>, channel: &str) -> PyResult<Profile> {
+    let (initial, changes): (f64, Vec<(String, f64, f64, f64)>) = obj.extract().map_err(|_| {
+        PyTypeError::new_err(format!(
+            "setpoints['{channel}'] must be (initial, [(kind, at, to, rate), ...]) with kind 'step' or 'ramp'"
+        ))
+    })?;
+    let ctx = format!("setpoints['{channel}']");
+    let mut p = Profile::constant(initial).map_err(|e| param_at(&ctx, e))?;
+    for (kind, at, to, rate) in changes {
+        let sp = match kind.as_str() {
+            "step" => Setpoint::Step { at, to },
+            "ramp" => Setpoint::Ramp { at, to, rate },
+            other => {
+                return Err(ParameterError::new_err(format!(
+                    "{ctx}: unknown setpoint kind '{other}'; expected 'step' or 'ramp'"
+                )))
+            }
+        };
+        p.push(sp).map_err(|e| param_at(&ctx, e))?;
+    }
+    Ok(p)
+}
+
+pub fn trigger(obj: &Bound<'_, PyAny>) -> PyResult<Trigger> {
+    let kind = string(&item(obj, 0, "event trigger", 2)?, "event trigger kind")?;
+    let need = if kind == "taut" { 4 } else { 2 };
+    let arg = |i: usize| -> PyResult<Bound<'_, PyAny>> { item(obj, i, "event trigger", need) };
+    Ok(match kind.as_str() {
+        "time" => Trigger::At(real(&arg(1)?, "trigger time")?),
+        "altitude_above" => Trigger::AltitudeAbove(real(&arg(1)?, "trigger threshold")?),
+        "altitude_below" => Trigger::AltitudeBelow(real(&arg(1)?, "trigger threshold")?),
+        "x_above" => Trigger::XAbove(real(&arg(1)?, "trigger threshold")?),
+        "x_below" => Trigger::XBelow(real(&arg(1)?, "trigger threshold")?),
+        "taut" => Trigger::Taut {
+            offset: vector::<3>(&arg(1)?, "taut offset")?,
+            anchor: vector::<3>(&arg(2)?, "taut anchor")?,
+            length: real(&arg(3)?, "taut length")?,
+        },
+        other => {
+            return Err(ParameterError::new_err(format!(
+                "unknown trigger '{other}'"
+            )))
+        }
+    })
+}
+
+pub fn action(obj: &Bound<'_, PyAny>) -> PyResult<Action> {
+    let kind = string(&item(obj, 0, "event action", 1)?, "event action kind")?;
+    let need = match kind.as_str() {
+        "attach" | "disturb" => 3,
+        "rotor_efficiency" => 2,
+        _ => 1,
+    };
+    // Check the length once so that every get_item below is in range.
+    item(obj, need - 1, "event action", need)?;
+    Ok(match kind.as_str() {
+        "attach" => {
+            let mass = real(&obj.get_item(1)?, "payload mass")?;
+            let offset = vector::<3>(&obj.get_item(2)?, "payload offset")?;
+            Action::Attach(Payload::new(mass, offset).map_err(param)?)
+        }
+        "release" => Action::Release,
+        "disturb" => Action::Disturb(Disturbance {
+            force: vector::<3>(&obj.get_item(1)?, "force")?.into(),
+            torque: vector::<3>(&obj.get_item(2)?, "torque")?.into(),
+        }),
+        "rotor_efficiency" => {
+            Action::RotorEfficiency(vector::<4>(&obj.get_item(1)?, "rotor_efficiency")?)
+        }
+        other => {
+            return Err(ParameterError::new_err(format!(
+                "unknown event action '{other}'"
+            )))
+        }
+    })
+}

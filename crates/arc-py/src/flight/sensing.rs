@@ -1,0 +1,110 @@
+//! The sensing configuration: its table, the attitude filter's, the dropouts and the
+//! translational estimator's choice, and the defaults as a dict.
+
+use pyo3::exceptions::PyTypeError;
+use pyo3::prelude::*;
+use pyo3::types::{PyDict, PyDictMethods};
+
+use arc_core::params::find;
+use arc_core::sensing::attitude::KfConfig;
+use arc_core::sensing::translational::EstimatorConfig;
+use arc_core::sensing::{SensingConfig, MAX_DROPOUTS};
+
+use crate::arrays::real;
+use crate::control::{put_slot, set_slot};
+use crate::errors::{param, ParameterError};
+
+/// Names of the sensing parameters: `dropouts`, then the tables of `SensingConfig` and of the
+/// filter (its names with a kf_ prefix).
+pub fn sensing_keys() -> Vec<&'static str> {
+    let tables = SensingConfig::PARAMS.iter().chain(KfConfig::PARAMS);
+    core::iter::once("dropouts")
+        .chain(tables.map(|p| p.name))
+        .chain(core::iter::once("estimator"))
+        .collect()
+}
+
+/// The table slot named `key` of a sensing configuration (its own table or the filter's).
+fn sensing_slot<'a>(c: &'a mut SensingConfig, key: &str) -> Option<&'a mut [f64]> {
+    if find(SensingConfig::PARAMS, key).is_some() {
+        c.param_mut(key)
+    } else {
+        c.kf.param_mut(key)
+    }
+}
+
+/// `sensing["estimator"]`: None or "differentiator" (velocity by differentiating the frames),
+/// "kalman" (the translational estimator with its defaults), or a dict of its parameters.
+fn estimator_choice(v: &Bound<'_, PyAny>) -> PyResult<Option<EstimatorConfig>> {
+    const MSG: &str = "sensing['estimator'] must be None, 'differentiator', 'kalman' or a dict of \
+                       estimator parameters (quadarc.estimator_defaults())";
+    if v.is_none() {
+        return Ok(None);
+    }
+    if let Ok(d) = v.cast::<PyDict>() {
+        return Ok(Some(crate::estimator::estimator_config(Some(d))?));
+    }
+    match v.extract::<String>().ok().as_deref() {
+        Some("differentiator") => Ok(None),
+        Some("kalman") => Ok(Some(crate::estimator::estimator_config(None)?)),
+        Some(other) => Err(ParameterError::new_err(format!("{MSG}, got '{other}'"))),
+        None => Err(PyTypeError::new_err(MSG)),
+    }
+}
+
+/// The sensing configuration: defaults with the dict's overrides, validated.
+pub fn sensing_config(d: &Bound<'_, PyDict>) -> PyResult<SensingConfig> {
+    let mut c = SensingConfig::default();
+    for (k, v) in d.iter() {
+        let key: String = k
+            .extract()
+            .map_err(|_| PyTypeError::new_err("sensing keys must be strings"))?;
+        if key == "estimator" {
+            c.estimator = estimator_choice(&v)?;
+            continue;
+        }
+        if key == "dropouts" {
+            let spans: Vec<(f64, f64)> = v.extract().map_err(|_| {
+                PyTypeError::new_err("dropouts must be a list of (start, end) pairs in seconds")
+            })?;
+            if spans.len() > MAX_DROPOUTS {
+                return Err(ParameterError::new_err(format!(
+                    "sensing holds at most {MAX_DROPOUTS} dropouts, got {}",
+                    spans.len()
+                )));
+            }
+            for (slot, s) in c.dropouts.iter_mut().zip(spans) {
+                *slot = Some(s);
+            }
+            continue;
+        }
+        match sensing_slot(&mut c, &key) {
+            Some(slot) => set_slot(slot, &v, &key, real)?,
+            None => {
+                return Err(ParameterError::new_err(format!(
+                    "unknown key '{key}' in sensing; expected one of: {}",
+                    sensing_keys().join(", ")
+                )))
+            }
+        }
+    }
+    c.validate().map_err(param)?;
+    Ok(c)
+}
+
+/// Default sensing parameters (QBall2-like), as a dict.
+#[pyfunction]
+pub fn sensing_defaults(py: Python<'_>) -> PyResult<Bound<'_, PyDict>> {
+    let d = PyDict::new(py);
+    let mut c = SensingConfig::default();
+    for k in sensing_keys() {
+        if k == "dropouts" {
+            d.set_item(k, Vec::<(f64, f64)>::new())?;
+        } else if k == "estimator" {
+            d.set_item(k, py.None())?;
+        } else if let Some(v) = sensing_slot(&mut c, k) {
+            put_slot(&d, k, v)?;
+        }
+    }
+    Ok(d)
+}

@@ -1,0 +1,196 @@
+//! The scenario spec: every key checked, the plant, reference, events, controller, metrics
+//! and the optional sensing, wind and rotor lag built and validated into a `Flight`.
+
+use pyo3::exceptions::PyTypeError;
+use pyo3::prelude::*;
+use pyo3::types::{PyDict, PyDictMethods, PyList};
+
+use arc_core::control::{ArcController, PidController};
+use arc_core::plant::actuator::{RotorLag, DEFAULT_IDLE, DEFAULT_TIME_CONSTANT};
+use arc_core::plant::wind::Wind;
+use arc_core::reference::{Profile, ReferenceGenerator};
+use arc_core::sensing::SensorSuite;
+use arc_core::sim::events::{Event, EventList};
+use arc_core::sim::metrics::MetricsConfig;
+use arc_core::sim::outcome::OutcomeLimits;
+use arc_core::sim::{AnyController, Flight};
+use arc_core::Plant;
+
+use super::events::{action, profile, trigger};
+use super::sensing::sensing_config;
+use super::wind::wind_config;
+use crate::arrays::{integer, real, string, vector};
+use crate::control::{arc_config, pid_config, set_slot, table_names};
+use crate::dict::{dict, optional_dict, req, unknown_keys};
+use crate::errors::{param, param_at, ParameterError};
+use crate::vehicle::PyVehicle;
+
+const SPEC_KEYS: [&str; 16] = [
+    "wind",
+    "seed",
+    "sensing",
+    "rotor_lag",
+    "vehicle",
+    "dt",
+    "duration",
+    "substeps",
+    "ground",
+    "initial_state",
+    "filter_bandwidth",
+    "setpoints",
+    "events",
+    "controller",
+    "metrics",
+    "record_every",
+];
+
+/// Everything a flight needs, parsed and validated.
+pub struct FlightSpec {
+    pub flight: Flight<AnyController>,
+    pub record_every: usize,
+}
+
+pub fn parse_spec(spec: &Bound<'_, PyDict>) -> PyResult<FlightSpec> {
+    unknown_keys(spec, &SPEC_KEYS, "scenario")?;
+    let vehicle: PyRef<'_, PyVehicle> = req(spec, "vehicle", "scenario")?
+        .extract()
+        .map_err(|_| PyTypeError::new_err("scenario['vehicle'] must be a quadarc.Vehicle"))?;
+    let v = vehicle.inner;
+    let dt = real(&req(spec, "dt", "scenario")?, "dt")?;
+    let duration = real(&req(spec, "duration", "scenario")?, "duration")?;
+    let substeps = integer(
+        &req(spec, "substeps", "scenario")?,
+        "substeps",
+        1,
+        i64::from(u32::MAX),
+    )? as u32;
+    let ground: bool = req(spec, "ground", "scenario")?
+        .extract()
+        .map_err(|_| PyTypeError::new_err("ground must be a bool"))?;
+    let state0 = vector::<12>(&req(spec, "initial_state", "scenario")?, "initial_state")?;
+    let omega = real(
+        &req(spec, "filter_bandwidth", "scenario")?,
+        "filter_bandwidth",
+    )?;
+    let sp = req(spec, "setpoints", "scenario")?;
+    let sp = dict(&sp, "setpoints")?;
+    unknown_keys(sp, &["x", "y", "z", "psi"], "setpoints")?;
+    let mut profiles = [Profile::constant(0.0).map_err(param)?; 4];
+    for (p, ch) in profiles.iter_mut().zip(["x", "y", "z", "psi"]) {
+        if let Some(obj) = sp.get_item(ch)? {
+            *p = profile(&obj, ch)?;
+        }
+    }
+    let mut plant = Plant::new(v, substeps).map_err(param)?;
+    plant.set_ground(ground);
+    let reference = ReferenceGenerator::new(profiles, omega, dt).map_err(param)?;
+    let mut events = EventList::new();
+    if let Some(evs) = spec.get_item("events")? {
+        let evs = evs
+            .cast::<PyList>()
+            .map_err(|_| PyTypeError::new_err("events must be a list"))?;
+        for (i, e) in evs.iter().enumerate() {
+            let e = dict(&e, "each event")?;
+            unknown_keys(e, &["trigger", "not_before", "action"], "event")?;
+            let not_before = match e.get_item("not_before")? {
+                Some(v) => real(&v, "not_before")?,
+                None => 0.0,
+            };
+            let ev = Event {
+                trigger: trigger(&req(e, "trigger", "event")?)?,
+                not_before,
+                action: action(&req(e, "action", "event")?)?,
+            };
+            events
+                .push(ev)
+                .map_err(|err| param_at(&format!("events[{i}]"), err))?;
+        }
+    }
+    let ctrl = req(spec, "controller", "scenario")?;
+    let ctrl = dict(&ctrl, "controller")?;
+    unknown_keys(ctrl, &["kind", "params"], "controller")?;
+    let kind = string(&req(ctrl, "kind", "controller")?, "controller kind")?;
+    let params = match ctrl.get_item("params")? {
+        Some(p) => Some(dict(&p, "controller params")?.clone()),
+        None => None,
+    };
+    let controller = match kind.as_str() {
+        "arc" => {
+            AnyController::Arc(ArcController::new(arc_config(&v, params.as_ref())?).map_err(param)?)
+        }
+        "pid" => {
+            AnyController::Pid(PidController::new(pid_config(&v, params.as_ref())?).map_err(param)?)
+        }
+        other => {
+            return Err(ParameterError::new_err(format!(
+                "unknown controller '{other}'; expected 'arc' or 'pid'"
+            )))
+        }
+    };
+    let mut mc = MetricsConfig::default();
+    if let Some(m) = spec.get_item("metrics")? {
+        let m = dict(&m, "metrics")?;
+        unknown_keys(m, &["z_band", "theta_band", "limits"], "metrics")?;
+        if let Some(v) = m.get_item("z_band")? {
+            mc.z_band = real(&v, "z_band")?;
+        }
+        if let Some(v) = m.get_item("theta_band")? {
+            mc.theta_band = real(&v, "theta_band")?;
+        }
+        if let Some(l) = m.get_item("limits")? {
+            let l = dict(&l, "limits")?;
+            unknown_keys(l, &table_names(OutcomeLimits::PARAMS), "limits")?;
+            for (k, v) in l.iter() {
+                let key: String = k.extract()?;
+                if let Some(slot) = mc.limits.param_mut(&key) {
+                    set_slot(slot, &v, &key, real)?;
+                }
+            }
+        }
+        mc.validate().map_err(param)?;
+    }
+    let record_every = match spec.get_item("record_every")? {
+        Some(v) => integer(&v, "record_every", 1, i64::MAX)?,
+        None => 1,
+    };
+    let seed: u64 = match spec.get_item("seed")? {
+        Some(v) => v.extract().map_err(|_| {
+            ParameterError::new_err("seed must be an integer in [0, 2**64)".to_string())
+        })?,
+        None => 0,
+    };
+    let mut flight =
+        Flight::new(plant, controller, reference, events, state0, duration, mc).map_err(param)?;
+    if let Some(d) = optional_dict(spec, "sensing")? {
+        let cfg = sensing_config(&d)?;
+        flight = flight.with_sensing(SensorSuite::new(cfg, dt, v.g(), seed).map_err(param)?);
+    }
+    if let Some(d) = optional_dict(spec, "wind")? {
+        flight = flight.with_wind(Wind::new(wind_config(&d)?, seed).map_err(param)?);
+    }
+    if let Some(d) = optional_dict(spec, "rotor_lag")? {
+        unknown_keys(&d, &["time_constant", "idle"], "rotor_lag")?;
+        let tau = match d.get_item("time_constant")? {
+            Some(x) => real(&x, "time_constant")?,
+            None => DEFAULT_TIME_CONSTANT,
+        };
+        let idle = match d.get_item("idle")? {
+            Some(x) => real(&x, "idle")?,
+            None => DEFAULT_IDLE,
+        };
+        flight = flight.with_rotor_lag(RotorLag::new(tau, idle).map_err(param)?);
+    }
+    Ok(FlightSpec {
+        flight,
+        record_every: record_every as usize,
+    })
+}
+
+/// Default rotor lag parameters, as a dict.
+#[pyfunction]
+pub fn rotor_lag_defaults(py: Python<'_>) -> PyResult<Bound<'_, PyDict>> {
+    let d = PyDict::new(py);
+    d.set_item("time_constant", DEFAULT_TIME_CONSTANT)?;
+    d.set_item("idle", DEFAULT_IDLE)?;
+    Ok(d)
+}
