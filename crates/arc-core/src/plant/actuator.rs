@@ -6,13 +6,36 @@
 //! exactly; the plant is given the period's mean speed c + (w₀ − c)(τ/h)(1 − e^{−h/τ}).
 
 use crate::airframe::Commands;
-use crate::error::{finite, positive, Error};
+use crate::error::Error;
 use crate::math::{clamp, exp};
 
-/// Default rotor time constant (s): a typical figure for small brushless rotors.
-pub const DEFAULT_TIME_CONSTANT: f64 = 0.04;
-/// Default idle speed (normalised): thrust at idle is cT·0.01 per rotor.
-pub const DEFAULT_IDLE: f64 = 0.1;
+crate::param_set! {
+    /// The rotors' dynamics: time constant and idle speed.
+    #[derive(Debug, Clone, Copy, PartialEq)]
+    pub struct RotorLagConfig (names "", errors "rotor_") {
+        /// Time constant of each rotor's speed (s): a typical figure for small brushless rotors.
+        time_constant: f64 = 0.04, Positive, "s";
+        /// Idle speed (normalised, below 1): thrust at idle is cT·0.01 per rotor.
+        idle: f64 = 0.1, NonNegative, "1";
+    }
+    extra {}
+}
+
+impl RotorLagConfig {
+    /// The table's checks, and the idle speed below full speed.
+    pub fn validate(&self) -> Result<(), Error> {
+        self.validate_params()?;
+        if self.idle >= 1.0 {
+            return Err(Error::OutOfRange {
+                field: "rotor_idle",
+                value: self.idle,
+                min: 0.0,
+                max: 1.0,
+            });
+        }
+        Ok(())
+    }
+}
 
 /// First-order rotor lag with idle speed.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -26,20 +49,19 @@ impl RotorLag {
     /// Time constant `tau` (s, > 0) and idle speed `idle` (normalised, in [0, 1)); rotors start
     /// at idle.
     pub fn new(tau: f64, idle: f64) -> Result<Self, Error> {
-        let tau = positive("rotor_time_constant", tau)?;
-        let idle = finite("rotor_idle", idle)?;
-        if !(0.0..1.0).contains(&idle) {
-            return Err(Error::OutOfRange {
-                field: "rotor_idle",
-                value: idle,
-                min: 0.0,
-                max: 1.0,
-            });
-        }
-        Ok(Self {
-            tau,
+        Self::from_config(RotorLagConfig {
+            time_constant: tau,
             idle,
-            w: [idle; 4],
+        })
+    }
+
+    /// The lag of a configuration (validated); rotors start at idle.
+    pub fn from_config(c: RotorLagConfig) -> Result<Self, Error> {
+        c.validate()?;
+        Ok(Self {
+            tau: c.time_constant,
+            idle: c.idle,
+            w: [c.idle; 4],
         })
     }
 

@@ -139,32 +139,25 @@ impl HoldTracker {
     }
 }
 
-/// Thresholds of the metrics.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct MetricsConfig {
-    /// Altitude band for "recovered" (m).
-    pub z_band: f64,
-    /// Relative band for "θ̂1 converged".
-    pub theta_band: f64,
-    /// The limits that decide the flight's outcome.
-    pub limits: OutcomeLimits,
-}
-
-impl Default for MetricsConfig {
-    fn default() -> Self {
-        Self {
-            z_band: 0.02,
-            theta_band: 0.02,
-            limits: OutcomeLimits::default(),
-        }
+crate::param_set! {
+    /// Thresholds of the metrics, and the limits that decide the flight's outcome.
+    #[derive(Debug, Clone, Copy, PartialEq)]
+    pub struct MetricsConfig (names "", errors "") {
+        /// Altitude band for "recovered" (m).
+        z_band: f64 = 0.02, Positive, "m";
+        /// Relative band for "θ̂1 converged".
+        theta_band: f64 = 0.02, Positive, "1";
+    }
+    extra {
+        /// The limits that decide the flight's outcome.
+        limits: OutcomeLimits = OutcomeLimits::default();
     }
 }
 
 impl MetricsConfig {
     /// Bands finite and > 0, and valid outcome limits.
     pub fn validate(&self) -> Result<(), crate::error::Error> {
-        crate::error::positive("z_band", self.z_band)?;
-        crate::error::positive("theta_band", self.theta_band)?;
+        self.validate_params()?;
         self.limits.validate()
     }
 }

@@ -6,7 +6,8 @@ use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyDictMethods, PyList};
 
 use arc_core::control::{ArcController, PidController};
-use arc_core::plant::actuator::{RotorLag, DEFAULT_IDLE, DEFAULT_TIME_CONSTANT};
+use arc_core::params::ParamSet;
+use arc_core::plant::actuator::{RotorLag, RotorLagConfig};
 use arc_core::plant::wind::Wind;
 use arc_core::reference::{Profile, ReferenceGenerator};
 use arc_core::sensing::SensorSuite;
@@ -20,7 +21,7 @@ use super::events::{action, profile, trigger};
 use super::sensing::sensing_config;
 use super::wind::wind_config;
 use crate::arrays::{integer, real, string, vector};
-use crate::control::{arc_config, pid_config, set_slot, table_names};
+use crate::control::{arc_config, pid_config, put_slot, set_slot, table_names};
 use crate::dict::{dict, optional_dict, req, unknown_keys};
 use crate::errors::{param, param_at, ParameterError};
 use crate::vehicle::PyVehicle;
@@ -130,21 +131,16 @@ pub fn parse_spec(spec: &Bound<'_, PyDict>) -> PyResult<FlightSpec> {
     let mut mc = MetricsConfig::default();
     if let Some(m) = spec.get_item("metrics")? {
         let m = dict(&m, "metrics")?;
-        unknown_keys(m, &["z_band", "theta_band", "limits"], "metrics")?;
-        if let Some(v) = m.get_item("z_band")? {
-            mc.z_band = real(&v, "z_band")?;
-        }
-        if let Some(v) = m.get_item("theta_band")? {
-            mc.theta_band = real(&v, "theta_band")?;
-        }
-        if let Some(l) = m.get_item("limits")? {
-            let l = dict(&l, "limits")?;
-            unknown_keys(l, &table_names(OutcomeLimits::PARAMS), "limits")?;
-            for (k, v) in l.iter() {
-                let key: String = k.extract()?;
-                if let Some(slot) = mc.limits.param_mut(&key) {
-                    set_slot(slot, &v, &key, real)?;
-                }
+        let mut allowed = table_names(MetricsConfig::PARAMS);
+        allowed.push("limits");
+        unknown_keys(m, &allowed, "metrics")?;
+        for (k, v) in m.iter() {
+            let key: String = k.extract()?;
+            if key == "limits" {
+                let l = dict(&v, "limits")?;
+                read_table(l, "limits", &mut mc.limits, OutcomeLimits::param_mut)?;
+            } else if let Some(slot) = mc.param_mut(&key) {
+                set_slot(slot, &v, &key, real)?;
             }
         }
         mc.validate().map_err(param)?;
@@ -169,16 +165,9 @@ pub fn parse_spec(spec: &Bound<'_, PyDict>) -> PyResult<FlightSpec> {
         flight = flight.with_wind(Wind::new(wind_config(&d)?, seed).map_err(param)?);
     }
     if let Some(d) = optional_dict(spec, "rotor_lag")? {
-        unknown_keys(&d, &["time_constant", "idle"], "rotor_lag")?;
-        let tau = match d.get_item("time_constant")? {
-            Some(x) => real(&x, "time_constant")?,
-            None => DEFAULT_TIME_CONSTANT,
-        };
-        let idle = match d.get_item("idle")? {
-            Some(x) => real(&x, "idle")?,
-            None => DEFAULT_IDLE,
-        };
-        flight = flight.with_rotor_lag(RotorLag::new(tau, idle).map_err(param)?);
+        let mut c = RotorLagConfig::default();
+        read_table(&d, "rotor_lag", &mut c, RotorLagConfig::param_mut)?;
+        flight = flight.with_rotor_lag(RotorLag::from_config(c).map_err(param)?);
     }
     Ok(FlightSpec {
         flight,
@@ -186,11 +175,33 @@ pub fn parse_spec(spec: &Bound<'_, PyDict>) -> PyResult<FlightSpec> {
     })
 }
 
+/// Every key of `d` a parameter of `T`'s table (an error naming `what` otherwise), each value
+/// written into the slot `slot` finds for its name.
+fn read_table<T: ParamSet>(
+    d: &Bound<'_, PyDict>,
+    what: &str,
+    target: &mut T,
+    slot: for<'b> fn(&'b mut T, &str) -> Option<&'b mut [f64]>,
+) -> PyResult<()> {
+    unknown_keys(d, &table_names(T::TABLE), what)?;
+    for (k, v) in d.iter() {
+        let key: String = k.extract()?;
+        if let Some(s) = slot(target, &key) {
+            set_slot(s, &v, &key, real)?;
+        }
+    }
+    Ok(())
+}
+
 /// Default rotor lag parameters, as a dict.
 #[pyfunction]
 pub fn rotor_lag_defaults(py: Python<'_>) -> PyResult<Bound<'_, PyDict>> {
     let d = PyDict::new(py);
-    d.set_item("time_constant", DEFAULT_TIME_CONSTANT)?;
-    d.set_item("idle", DEFAULT_IDLE)?;
+    let c = RotorLagConfig::default();
+    for p in RotorLagConfig::PARAMS {
+        if let Some(v) = c.param(p.name) {
+            put_slot(&d, p.name, v)?;
+        }
+    }
     Ok(d)
 }
