@@ -8,6 +8,8 @@ from numpy.typing import ArrayLike
 
 __version__: str
 OUTCOMES: tuple[str, ...]
+MAX_THREADS: int
+MAX_SUBSTEPS: int
 __all__ = [
     "ArcController",
     "ParameterError",
@@ -17,6 +19,8 @@ __all__ = [
     "Vehicle",
     "__version__",
     "OUTCOMES",
+    "MAX_THREADS",
+    "MAX_SUBSTEPS",
     "outcome_limits",
     "TranslationalEstimator",
     "estimator_defaults",

@@ -18,7 +18,7 @@ from dataclasses import dataclass, field
 from typing import Any, Mapping, Union
 
 from quadarc._checks import flag, integer, items, noise_seed, positive, real, table, vector
-from quadarc._core import ParameterError, Vehicle
+from quadarc._core import MAX_SUBSTEPS, ParameterError, Vehicle
 
 __all__ = [
     "AltitudeAbove",
@@ -299,7 +299,7 @@ class Scenario:
             "vehicle": self.vehicle,
             "dt": dt,
             "duration": duration,
-            "substeps": integer(self.substeps, "substeps", 1, 2**32 - 1),
+            "substeps": integer(self.substeps, "substeps", 1, MAX_SUBSTEPS),
             "ground": flag(self.ground, "ground"),
             "initial_state": vector(self.initial_state, 12, "initial_state"),
             "filter_bandwidth": real(self.filter_bandwidth, "filter_bandwidth"),

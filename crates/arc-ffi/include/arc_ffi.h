@@ -508,7 +508,7 @@ int32_t arc_controller_step(struct ArcController *c,
 // `c` as for `arc_controller_reset`; `out` is null or writable.
 int32_t arc_controller_status(struct ArcController *c, struct ArcStatus *out);
 
-// A plant for `vehicle` (validated) taking `substeps` (≥ 1) RK4 steps per `arc_plant_step`,
+// A plant for `vehicle` (validated) taking `substeps` (1 to 1024) RK4 steps per `arc_plant_step`,
 // with the floor at z = 0, no payload, no disturbance and healthy rotors, in the caller's block
 // (`arc_plant_size()` bytes aligned to `arc_plant_align()`); its handle goes to `*out`.
 //

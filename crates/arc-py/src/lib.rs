@@ -39,6 +39,8 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(plant::to_paper_state, m)?)?;
     m.add_function(wrap_pyfunction!(plant::hover_command, m)?)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
+    m.add("MAX_THREADS", sweep::MAX_THREADS)?;
+    m.add("MAX_SUBSTEPS", arc_core::plant::MAX_SUBSTEPS)?;
     let outcomes: Vec<&str> = arc_core::sim::outcome::Outcome::ALL
         .iter()
         .map(|o| o.name())

@@ -22,6 +22,9 @@ use crate::flight::{metrics_dict, parse_spec, FlightSpec, Log};
 
 /// Control periods flown between two looks at the stop flag (about 0.3 ms of work).
 const SLICE: u64 = 1000;
+/// Most threads of a sweep's pool (more than any machine here has cores; 5000 took 18.6 s to
+/// start for one flight, 100 000 did not finish).
+pub const MAX_THREADS: usize = 256;
 /// How often the calling thread checks for signals and reports progress.
 const POLL: Duration = Duration::from_millis(25);
 
@@ -79,6 +82,12 @@ pub fn sweep<'py>(
     }
     let n_threads = match threads {
         Some(0) | None => std::thread::available_parallelism().map_or(1, |n| n.get()),
+        Some(n) if n > MAX_THREADS => {
+            return Err(crate::errors::ParameterError::new_err(format!(
+                "threads must be at most {MAX_THREADS}, got {n}: more threads than cores only \
+                 add the pool's start-up and scheduling cost"
+            )))
+        }
         Some(n) => n,
     };
     let pool = rayon::ThreadPoolBuilder::new()

@@ -9,6 +9,7 @@ from typing import Any, Iterable, Mapping, Sequence, Union
 
 import numpy as np
 
+from quadarc._core import MAX_THREADS
 from quadarc.result import FlightResult
 from quadarc.scenario import Scenario
 from quadarc.sweep.batches import run_batch, run_on
@@ -62,8 +63,8 @@ def sweep(
         )
     if not isinstance(log, bool):
         raise TypeError(f"log must be a bool, got {type(log).__name__}")
-    if threads is not None and (not isinstance(threads, int) or isinstance(threads, bool) or threads < 1):
-        raise ValueError(f"threads must be an integer >= 1, got {threads!r}")
+    if threads is not None and (not isinstance(threads, int) or isinstance(threads, bool) or not 1 <= threads <= MAX_THREADS):
+        raise ValueError(f"threads must be an integer in [1, {MAX_THREADS}], got {threads!r}")
     if task_size is not None and (not isinstance(task_size, int) or isinstance(task_size, bool) or task_size < 1):
         raise ValueError(f"task_size must be an integer >= 1, got {task_size!r}")
 

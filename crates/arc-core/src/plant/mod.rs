@@ -46,14 +46,28 @@ pub struct Plant {
     inertia_inv: Matrix3<f64>,
 }
 
+/// Most RK4 substeps per step. Each costs about 2000 instructions, so a 1 ms step of 1024
+/// substeps already costs as much as two seconds of flight at one substep; more would make
+/// one call run for seconds (2³² − 1 ran past 40 s) without improving on RK4's error, which
+/// is at rounding level well before h = 1 µs for this vehicle.
+pub const MAX_SUBSTEPS: u32 = 1024;
+
 impl Plant {
-    /// A plant for `vehicle` taking `substeps` RK4 steps per call of [`Plant::step`], with the
-    /// floor at z = 0, no payload, no disturbance and healthy rotors.
+    /// A plant for `vehicle` taking `substeps` (1 to [`MAX_SUBSTEPS`]) RK4 steps per call of
+    /// [`Plant::step`], with the floor at z = 0, no payload, no disturbance and healthy rotors.
     pub fn new(vehicle: Vehicle, substeps: u32) -> Result<Self, Error> {
         if substeps == 0 {
             return Err(Error::NotPositive {
                 field: "substeps",
                 value: 0.0,
+            });
+        }
+        if substeps > MAX_SUBSTEPS {
+            return Err(Error::OutOfRange {
+                field: "substeps",
+                value: f64::from(substeps),
+                min: 1.0,
+                max: f64::from(MAX_SUBSTEPS),
             });
         }
         let mut p = Self {

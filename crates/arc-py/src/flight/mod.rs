@@ -18,7 +18,13 @@ pub use metrics::{metrics_dict, outcome_limits};
 pub use sensing::sensing_defaults;
 pub use spec::{parse_spec, rotor_lag_defaults, FlightSpec};
 
-/// Fly a scenario spec. With `log`, every `record_every`-th sample is returned as arrays.
+/// Control periods flown between two looks for Ctrl-C (about 30 ms of work): a long flight
+/// stops within a fraction of a second, as a sweep does.
+const CHUNK: u64 = 100_000;
+
+/// Fly a scenario spec. With `log`, every `record_every`-th sample is returned as arrays. The
+/// flight runs with the GIL released, in chunks of periods between which pending signals are
+/// handled: Ctrl-C raises KeyboardInterrupt within a chunk. Chunks change no bit of the flight.
 #[pyfunction]
 #[pyo3(signature = (spec, log = true))]
 pub fn fly<'py>(
@@ -31,20 +37,19 @@ pub fn fly<'py>(
         record_every,
     } = parse_spec(spec)?;
     let steps = flight.total_steps() as usize;
-    let log_reserved = if log {
-        Log::try_new(record_every, steps)?
+    let mut logs = if log {
+        Some(Log::try_new(record_every, steps)?)
     } else {
-        Log::new(1, 0)
+        None
     };
-    let (metrics, logs) = py.detach(move || {
-        if log {
-            let mut l = log_reserved;
-            let m = flight.run(&mut l);
-            (m, Some(l))
-        } else {
-            (flight.run(&mut ()), None)
-        }
-    });
+    while !flight.done() {
+        py.detach(|| match logs.as_mut() {
+            Some(l) => flight.run_for(CHUNK, l),
+            None => flight.run_for(CHUNK, &mut ()),
+        });
+        py.check_signals()?;
+    }
+    let metrics = flight.metrics();
     let out = PyDict::new(py);
     out.set_item("metrics", metrics_dict(py, &metrics)?)?;
     match logs {

@@ -1,0 +1,78 @@
+"""Ctrl-C reaches a long single flight, as it reaches a sweep (issue: nothing hangs)."""
+
+from __future__ import annotations
+
+import os
+import signal
+import subprocess
+import sys
+import textwrap
+import time
+
+import numpy as np
+import pytest
+
+import quadarc
+from quadarc import scenarios
+
+CHILD = textwrap.dedent(
+    """
+    import sys
+    import quadarc
+
+    # 10^6 s of flight, 10^9 periods: minutes of work, far more than the parent waits.
+    sc = quadarc.Scenario(duration=1e6)
+    print("running", flush=True)
+    try:
+        quadarc.simulate(sc, log=False)
+    except KeyboardInterrupt:
+        print("interrupted", flush=True)
+        sys.exit(3)
+    print("finished", flush=True)
+    """
+)
+
+
+@pytest.mark.skipif(sys.platform == "win32", reason="SIGINT to a child process")
+def test_ctrl_c_stops_a_long_simulate():
+    child = subprocess.Popen(
+        [sys.executable, "-c", CHILD], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+        env={**os.environ, "PYTHONUNBUFFERED": "1"},
+    )
+    try:
+        assert child.stdout.readline().strip() == "running"
+        time.sleep(0.5)  # inside the flight by now
+        child.send_signal(signal.SIGINT)
+        out, err = child.communicate(timeout=60)
+    finally:
+        if child.poll() is None:
+            child.kill()
+    assert out.strip() == "interrupted", err
+    assert child.returncode == 3
+
+
+def test_chunks_change_no_bit_of_a_flight():
+    # 250 000 periods, more than two chunks of simulate's interruptible loop; a sweep flies the
+    # same flight in slices of 1000 periods: the metrics agree to the bit, and so do the logs.
+    sc = scenarios.get("paper-experiment", duration=250.0, seed=2)
+    one = quadarc.simulate(sc, record_every=500, warn=False)
+    row = quadarc.sweep([sc], log=True, record_every=500, progress=False)
+    assert row.logs is not None
+    assert one.metrics == row.logs[0].metrics
+    for k, a in one.log.items():
+        assert np.array_equal(a, row.logs[0].log[k], equal_nan=True), k
+
+
+def test_substeps_and_threads_are_bounded_with_a_reason():
+    assert quadarc._core.MAX_SUBSTEPS == 1024 and quadarc._core.MAX_THREADS == 256
+    quadarc.Plant(quadarc.Vehicle.qball2(), substeps=1024)
+    for n in (1025, 2**32 - 1):
+        with pytest.raises(ValueError, match=r"substeps must lie in \[1, 1024\]"):
+            quadarc.Plant(quadarc.Vehicle.qball2(), substeps=n)
+    with pytest.raises(ValueError, match="substeps"):
+        quadarc.simulate(quadarc.Scenario(duration=0.01, substeps=5000), log=False)
+    for n in (257, 5000, 100_000):
+        with pytest.raises(ValueError, match=r"threads must be an integer in \[1, 256\]"):
+            quadarc.sweep("paper-simulation", {"seed": [0]}, threads=n)
+        with pytest.raises(ValueError, match="threads must be at most 256"):
+            quadarc._core.sweep([quadarc.Scenario(duration=0.01).to_spec()], threads=n)
