@@ -1,4 +1,4 @@
-"""Ctrl-C reaches a long single flight, as it reaches a sweep (issue: nothing hangs)."""
+"""Ctrl-C reaches a long single flight and a long sweep; substeps and threads are bounded."""
 
 from __future__ import annotations
 
@@ -15,7 +15,7 @@ import pytest
 import quadarc
 from quadarc import scenarios
 
-CHILD = textwrap.dedent(
+SIMULATE = textwrap.dedent(
     """
     import sys
     import quadarc
@@ -33,15 +33,41 @@ CHILD = textwrap.dedent(
 )
 
 
-@pytest.mark.skipif(sys.platform == "win32", reason="SIGINT to a child process")
-def test_ctrl_c_stops_a_long_simulate():
+SWEEP = textwrap.dedent(
+    """
+    import sys
+    import quadarc
+
+    started = False
+
+    def progress(done, total):
+        global started
+        if not started:
+            started = True
+            print("running", flush=True)
+
+    try:
+        # About a minute of flights on two cores: it cannot finish before the signal.
+        quadarc.sweep("paper-simulation", {"payload": [0.1 + 1e-4 * i for i in range(10000)]},
+                      threads=2, progress=progress)
+    except KeyboardInterrupt:
+        print("interrupted", flush=True)
+        sys.exit(3)
+    print("finished", flush=True)
+    """
+)
+
+
+def interrupted(code: str, wait: float = 0.0) -> None:
+    """Run `code` in a child, send it SIGINT once it prints "running" (and `wait` s more), and
+    check that it stopped with KeyboardInterrupt."""
     child = subprocess.Popen(
-        [sys.executable, "-c", CHILD], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+        [sys.executable, "-c", code], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
         env={**os.environ, "PYTHONUNBUFFERED": "1"},
     )
     try:
         assert child.stdout.readline().strip() == "running"
-        time.sleep(0.5)  # inside the flight by now
+        time.sleep(wait)
         child.send_signal(signal.SIGINT)
         out, err = child.communicate(timeout=60)
     finally:
@@ -49,6 +75,16 @@ def test_ctrl_c_stops_a_long_simulate():
             child.kill()
     assert out.strip() == "interrupted", err
     assert child.returncode == 3
+
+
+@pytest.mark.skipif(sys.platform == "win32", reason="SIGINT to a child process")
+def test_ctrl_c_stops_a_long_simulate():
+    interrupted(SIMULATE, wait=0.5)  # inside the flight by then
+
+
+@pytest.mark.skipif(sys.platform == "win32", reason="SIGINT to a child process")
+def test_ctrl_c_stops_a_long_sweep():
+    interrupted(SWEEP)
 
 
 def test_chunks_change_no_bit_of_a_flight():

@@ -5,10 +5,6 @@ import concurrent.futures
 import math
 import multiprocessing
 import os
-import signal
-import subprocess
-import sys
-import textwrap
 
 import numpy as np
 import pytest
@@ -203,45 +199,3 @@ def test_a_dask_cluster_with_worker_processes_gives_the_same_bits():
     assert table_bytes(remote) == table_bytes(local)
     want = quadarc.simulate(scenarios.get("paper-simulation", payload=0.3, duration=2.5, event_time=1.0), record_every=50)
     assert logged.logs[0].log["state"].tobytes() == want.log["state"].tobytes()
-
-
-CHILD = textwrap.dedent(
-    """
-    import sys
-    import quadarc
-
-    started = False
-
-    def progress(done, total):
-        global started
-        if not started:
-            started = True
-            print("running", flush=True)
-
-    try:
-        # About a minute of flights on two cores: it cannot finish before the signal.
-        quadarc.sweep("paper-simulation", {"payload": [0.1 + 1e-4 * i for i in range(10000)]},
-                      threads=2, progress=progress)
-    except KeyboardInterrupt:
-        print("interrupted", flush=True)
-        sys.exit(3)
-    print("finished", flush=True)
-    """
-)
-
-
-@pytest.mark.skipif(sys.platform == "win32", reason="SIGINT to a child process")
-def test_ctrl_c_stops_a_long_sweep():
-    child = subprocess.Popen(
-        [sys.executable, "-c", CHILD], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
-        env={**os.environ, "PYTHONUNBUFFERED": "1"},
-    )
-    try:
-        assert child.stdout.readline().strip() == "running"
-        child.send_signal(signal.SIGINT)
-        out, err = child.communicate(timeout=60)
-    finally:
-        if child.poll() is None:
-            child.kill()
-    assert out.strip() == "interrupted", err
-    assert child.returncode == 3
