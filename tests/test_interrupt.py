@@ -112,3 +112,49 @@ def test_substeps_and_threads_are_bounded_with_a_reason():
             quadarc.sweep("paper-simulation", {"seed": [0]}, threads=n)
         with pytest.raises(ValueError, match="threads must be at most 256"):
             quadarc._core.sweep([quadarc.Scenario(duration=0.01).to_spec()], threads=n)
+
+
+def test_a_flight_of_absurdly_many_periods_is_refused():
+    with pytest.raises(ValueError, match=r"duration / dt \(control periods\)"):
+        quadarc.simulate(quadarc.Scenario(duration=10.0, dt=1e-300), log=False)
+    # The sweep of the issue: a dt of 1e-300 once skipped the log check and grew without bound.
+    with pytest.raises(ValueError, match=r"duration / dt \(control periods\)"):
+        quadarc.sweep(quadarc.Scenario(duration=10.0, dt=1e-300), {"seed": [0]}, log=True)
+
+
+LIMITED = textwrap.dedent(
+    """
+    import resource, sys
+    import quadarc
+
+    # 2 GiB of address space: the interpreter, numpy and the extension fit, a 4000 s log does not.
+    resource.setrlimit(resource.RLIMIT_AS, (2 * 2**30, 2 * 2**30))
+    for label, call in (
+        ("simulate", lambda: quadarc.simulate(quadarc.Scenario(duration=4000.0), log=True)),
+        ("sweep", lambda: quadarc.sweep(quadarc.Scenario(duration=100.0), {"seed": list(range(40))}, log=True)),
+    ):
+        try:
+            call()
+        except ValueError as e:
+            print(label, "refused:", e, flush=True)
+        else:
+            print(label, "flew", flush=True)
+    # What fits still flies under the same limit.
+    r = quadarc.simulate(quadarc.Scenario(duration=2.0), log=True)
+    print("small", len(r.t), flush=True)
+    """
+)
+
+
+@pytest.mark.skipif(not sys.platform.startswith("linux"), reason="RLIMIT_AS and /proc are Linux's")
+def test_logs_larger_than_the_address_space_limit_are_clean_errors():
+    # 4000 s at 1 ms is 4·10⁶ samples of about 770 bytes: 3 GB; 40 flights of 100 s are 3 GB
+    # together although each alone fits.
+    out = subprocess.run([sys.executable, "-c", LIMITED], capture_output=True, text=True, timeout=300)
+    assert out.returncode == 0, out.stderr
+    lines = out.stdout.splitlines()
+    assert lines[0].startswith("simulate refused: duration, dt, record_every: a log of 4000001 samples would take"), lines
+    assert "address-space" in lines[0]
+    assert lines[1].startswith(
+        "sweep refused: duration, dt, record_every: the logs of these 40 flights (4000040 samples) would take"), lines
+    assert lines[2] == "small 2000"

@@ -2,9 +2,6 @@
 
 from __future__ import annotations
 
-import functools
-import os
-
 from quadarc import _core
 from quadarc.outcome import warn_if_failed
 from quadarc.result import FlightResult
@@ -18,8 +15,9 @@ def simulate(scenario: Scenario, *, log: bool = True, record_every: int = 1, war
     sample as numpy arrays; the metrics are computed during the flight either way.
 
     A scenario with a bad field is a TypeError or ValueError naming it (see quadarc.scenario);
-    so is a log that could not fit in this machine's memory (fly it with ``log=False`` or a
-    larger ``record_every``).
+    so is a log larger than this process may allocate (memory available, address-space and
+    cgroup limits; fly it with ``log=False`` or a larger ``record_every``), checked by the
+    core before the flight.
 
     A flight whose ``metrics["outcome"]`` is not ``"ok"`` (or whose true Θ left the box its
     controller was designed for, ``metrics["theta_outside_box"]``) issues a
@@ -33,42 +31,8 @@ def simulate(scenario: Scenario, *, log: bool = True, record_every: int = 1, war
     if not isinstance(warn, bool):
         raise TypeError(f"warn must be a bool, got {type(warn).__name__}")
     spec = scenario.to_spec(record_every=record_every)
-    if log:
-        _check_log_fits(spec)
     out = _core.fly(spec, log=log)
     info = {"controller": scenario.controller, "description": scenario.description, "dt": scenario.dt}
     if warn:
         warn_if_failed(scenario.name, out["metrics"])
     return FlightResult(scenario.name, out["metrics"], out["log"], info)
-
-
-@functools.cache
-def _log_bytes_per_sample() -> int:
-    """Bytes of one logged sample, measured on a one-sample flight (so it follows the log's
-    layout, whatever the core records)."""
-    out = _core.fly(Scenario(duration=1e-3, dt=1e-3).to_spec(), log=True)
-    return sum(a.nbytes // max(len(a), 1) for a in out["log"].values())
-
-
-def _physical_memory() -> int | None:
-    try:
-        return os.sysconf("SC_PAGE_SIZE") * os.sysconf("SC_PHYS_PAGES")
-    except (AttributeError, ValueError, OSError):  # pragma: no cover - not POSIX
-        return None
-
-
-def _check_log_fits(spec: dict) -> None:
-    """The core reserves the whole log before the flight; one larger than the machine's memory
-    would abort the process, so it is refused here."""
-    memory = _physical_memory()
-    if memory is None:  # pragma: no cover - not POSIX
-        return
-    # The core's count: round(duration / dt) periods, every record_every-th one logged.
-    steps = round(spec["duration"] / spec["dt"])
-    samples = steps // spec["record_every"] + 1
-    need = samples * _log_bytes_per_sample()
-    if need > memory:
-        raise _core.ParameterError(
-            f"duration, dt, record_every: a log of {samples} samples would need {need / 2**30:.1f} GiB, more "
-            f"than this machine's {memory / 2**30:.1f} GiB; fly with log=False or a larger record_every"
-        )

@@ -18,7 +18,7 @@ use rayon::prelude::*;
 
 use arc_core::sim::metrics::Metrics;
 
-use crate::flight::{metrics_dict, parse_spec, FlightSpec, Log};
+use crate::flight::{check_fits, log_size, metrics_dict, parse_spec, FlightSpec, Log};
 
 /// Control periods flown between two looks at the stop flag (about 0.3 ms of work).
 const SLICE: u64 = 1000;
@@ -70,16 +70,33 @@ pub fn sweep<'py>(
         let d = spec.cast::<PyDict>().map_err(|_| {
             pyo3::exceptions::PyTypeError::new_err(format!("specs[{i}] must be a dict"))
         })?;
-        let p = parse_spec(d).map_err(|e| named(i, e))?;
-        // Logs are reserved now, so that one larger than memory is an error, not an abort.
-        let l = if log {
-            let steps = p.flight.total_steps() as usize;
-            Some(Log::try_new(p.record_every, steps).map_err(|e| named(i, e))?)
-        } else {
-            None
-        };
-        parsed.push((p, l));
+        parsed.push(parse_spec(d).map_err(|e| named(i, e))?);
     }
+    // The whole batch's logs are checked at once, then reserved, so that logs larger than the
+    // process may allocate are an error, not an abort.
+    let mut total: Option<usize> = Some(0);
+    let mut samples = 0usize;
+    if log {
+        for p in &parsed {
+            let (n, bytes) = log_size(p.record_every, p.flight.total_steps() as usize);
+            samples = samples.saturating_add(n);
+            total = total.zip(bytes).and_then(|(a, b)| a.checked_add(b));
+        }
+        check_fits(
+            total,
+            &format!(
+                "the logs of these {} flights ({samples} samples)",
+                parsed.len()
+            ),
+        )?;
+    }
+    let mut parsed: Vec<(FlightSpec, Option<Log>)> = parsed
+        .into_iter()
+        .map(|p| {
+            let l = log.then(|| Log::new(p.record_every, p.flight.total_steps() as usize));
+            (p, l)
+        })
+        .collect();
     let n_threads = match threads {
         Some(0) | None => std::thread::available_parallelism().map_or(1, |n| n.get()),
         Some(n) if n > MAX_THREADS => {

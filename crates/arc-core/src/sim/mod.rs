@@ -181,6 +181,11 @@ impl Observer for () {
 /// diverged and stopped.
 pub const ENVELOPE: [f64; 3] = [1e4, 1e3, 1e3];
 
+/// Most control periods of one flight: 2⁴⁰, over three days of computing at about 0.3 µs a
+/// period. A larger count comes from a dt that is no sampling period (1e-300 s), and its flight
+/// would never end.
+pub const MAX_PERIODS: u64 = 1 << 40;
+
 /// A flight in progress.
 #[derive(Debug, Clone)]
 pub struct Flight<C: Controller> {
@@ -218,7 +223,16 @@ impl<C: Controller> Flight<C> {
             crate::error::finite("initial_state", v)?;
         }
         // Round so that 30 s at 1 ms is exactly 30 000 steps.
-        let steps = libm::round(duration / dt) as u64;
+        let periods = libm::round(duration / dt);
+        if periods > MAX_PERIODS as f64 {
+            return Err(Error::OutOfRange {
+                field: "duration / dt (control periods)",
+                value: periods,
+                min: 1.0,
+                max: MAX_PERIODS as f64,
+            });
+        }
+        let steps = periods as u64;
         let theta_box = controller.theta_box();
         Ok(Self {
             plant,

@@ -31,37 +31,81 @@ pub struct Log {
     w_applied: Vec<[f64; 4]>,
 }
 
-/// Total physical memory (bytes) from /proc/meminfo, where there is one.
-fn physical_memory() -> Option<usize> {
-    let text = std::fs::read_to_string("/proc/meminfo").ok()?;
-    let line = text.lines().find(|l| l.starts_with("MemTotal:"))?;
-    let kb: usize = line.split_whitespace().nth(1)?.parse().ok()?;
-    kb.checked_mul(1024)
+/// A number of kB (or bytes, `unit` = 1) after `key` in a /proc-style text.
+fn field(text: &str, key: &str, unit: usize) -> Option<usize> {
+    let line = text.lines().find(|l| l.starts_with(key))?;
+    let v: usize = line
+        .get(key.len()..)?
+        .split_whitespace()
+        .next()?
+        .parse()
+        .ok()?;
+    v.checked_mul(unit)
+}
+
+/// Bytes this process may still allocate, as far as Linux says: the smallest of the memory
+/// available (MemAvailable), the room left under the address-space limit (RLIMIT_AS less the
+/// process's size now) and the room left in its cgroup (memory.max less memory.current). None
+/// where none of them can be read.
+pub fn allocatable_bytes() -> Option<usize> {
+    let read = |p: &str| std::fs::read_to_string(p).ok();
+    let available = read("/proc/meminfo").and_then(|t| field(&t, "MemAvailable:", 1024));
+    let address_space = read("/proc/self/limits").and_then(|t| {
+        let limit = field(&t, "Max address space", 1)?;
+        let size = read("/proc/self/status").and_then(|s| field(&s, "VmSize:", 1024))?;
+        Some(limit.saturating_sub(size))
+    });
+    let cgroup = read("/sys/fs/cgroup/memory.max").and_then(|m| {
+        let max: usize = m.trim().parse().ok()?;
+        let current: usize = read("/sys/fs/cgroup/memory.current")?.trim().parse().ok()?;
+        Some(max.saturating_sub(current))
+    });
+    [available, address_space, cgroup]
+        .into_iter()
+        .flatten()
+        .min()
 }
 
 /// Bytes one logged sample takes (every column of [`Log`]).
 pub const LOG_SAMPLE_BYTES: usize = 8 * (1 + 12 + 16 + 4 + 4 + 4 + 4 + 8 + 2 + 4 + 1 + 12 + 4) + 4;
 
+/// Samples a log of every `every`-th of `capacity` periods holds, and their bytes (None when
+/// the count overflows).
+pub fn log_size(every: usize, capacity: usize) -> (usize, Option<usize>) {
+    let n = (capacity / every.max(1)).saturating_add(1);
+    (n, n.checked_mul(LOG_SAMPLE_BYTES))
+}
+
+/// A ParameterError unless `bytes` (of `what`) fit in what the process may allocate.
+pub fn check_fits(bytes: Option<usize>, what: &str) -> PyResult<()> {
+    let room = allocatable_bytes();
+    match (bytes, room) {
+        (Some(b), Some(r)) if b > r => Err(ParameterError::new_err(format!(
+            "duration, dt, record_every: {what} would take {} MB, more than the {} MB this process may still allocate (memory \
+             available, address-space and cgroup limits): fly with log=False or a larger \
+             record_every",
+            b / 1_000_000,
+            r / 1_000_000
+        ))),
+        (None, _) => Err(ParameterError::new_err(format!(
+            "duration, dt, record_every: {what} is larger than any memory: fly with log=False or \
+             a larger record_every"
+        ))),
+        _ => Ok(()),
+    }
+}
+
 impl Log {
     /// A log of every `every`-th of `capacity` samples, or a ParameterError if it cannot be
-    /// reserved (never an abort on a log larger than memory).
+    /// reserved (never an abort on a log larger than the process may allocate).
     pub fn try_new(every: usize, capacity: usize) -> PyResult<Self> {
-        let n = capacity / every.max(1) + 1;
-        let refuse = || {
-            ParameterError::new_err(format!(
-                "a log of {n} samples ({} MB) does not fit in memory: fly with log=False or a larger record_every",
-                n.saturating_mul(LOG_SAMPLE_BYTES) / 1_000_000
-            ))
-        };
-        let bytes = n.checked_mul(LOG_SAMPLE_BYTES).ok_or_else(refuse)?;
-        if physical_memory().is_some_and(|total| bytes > total) {
-            return Err(refuse());
-        }
+        let (n, bytes) = log_size(every, capacity);
+        check_fits(bytes, &format!("a log of {n} samples"))?;
         Ok(Self::new(every, capacity))
     }
 
     pub fn new(every: usize, capacity: usize) -> Self {
-        let n = capacity / every.max(1) + 1;
+        let n = (capacity / every.max(1)).saturating_add(1);
         Self {
             every: every.max(1),
             t: Vec::with_capacity(n),

@@ -13,7 +13,7 @@ mod wind;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
-pub use log::Log;
+pub use log::{check_fits, log_size, Log};
 pub use metrics::{metrics_dict, outcome_limits};
 pub use sensing::sensing_defaults;
 pub use spec::{parse_spec, rotor_lag_defaults, FlightSpec};
