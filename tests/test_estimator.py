@@ -145,7 +145,7 @@ def test_parameters_are_validated_where_they_enter():
         TranslationalEstimator(DT, latency=0.0105)
     with pytest.raises(ValueError, match="estimator.latency"):
         TranslationalEstimator(DT, latency=1.0)
-    with pytest.raises(ValueError, match="unknown estimator parameter 'noise'"):
+    with pytest.raises(ValueError, match="unknown key 'noise' in estimator"):
         TranslationalEstimator(DT, noise=1.0)
     with pytest.raises(TypeError, match="accel_noise"):
         TranslationalEstimator(DT, accel_noise="loud")

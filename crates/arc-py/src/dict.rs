@@ -7,6 +7,10 @@ use pyo3::exceptions::PyTypeError;
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyDictMethods};
 
+use arc_core::params::{components, ParamSet};
+
+use crate::arrays::real;
+use crate::control::{put_slot, set_slot, table_names};
 use crate::errors::ParameterError;
 
 /// Every key of `d` is a string among `allowed`; otherwise an error naming the dict `what`.
@@ -48,4 +52,36 @@ pub fn optional_dict<'py>(
             .map_err(|_| PyTypeError::new_err(format!("{key} must be a dict or None"))),
         _ => Ok(None),
     }
+}
+
+/// Every key of `d` a parameter of `T`'s table (an error naming `what` otherwise), each value
+/// written into the slot `slot` finds for its name.
+pub fn read_table<T: ParamSet>(
+    d: &Bound<'_, PyDict>,
+    what: &str,
+    target: &mut T,
+    slot: for<'b> fn(&'b mut T, &str) -> Option<&'b mut [f64]>,
+) -> PyResult<()> {
+    unknown_keys(d, &table_names(T::TABLE), what)?;
+    for (k, v) in d.iter() {
+        let key: String = k.extract()?;
+        if let Some(s) = slot(target, &key) {
+            set_slot(s, &v, &key, real)?;
+        }
+    }
+    Ok(())
+}
+
+/// The defaults of `T`'s table as a dict (a scalar per scalar row, a list per array row).
+pub fn defaults_dict<T: ParamSet>(py: Python<'_>) -> PyResult<Bound<'_, PyDict>> {
+    let mut values = vec![0.0; components(T::TABLE)];
+    T::default().values(&mut values);
+    let d = PyDict::new(py);
+    let mut rest = values.as_slice();
+    for p in T::TABLE {
+        let (row, tail) = rest.split_at(p.len.min(rest.len()));
+        put_slot(&d, p.name, row)?;
+        rest = tail;
+    }
+    Ok(d)
 }

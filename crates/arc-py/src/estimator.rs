@@ -3,34 +3,20 @@
 
 use numpy::ndarray::{self as ndarray, Array1, Array2, Array3};
 use numpy::{IntoPyArray, PyArray1, PyReadonlyArray2};
-use pyo3::exceptions::PyTypeError;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
 use arc_core::sensing::translational::{EstimatorConfig, TranslationalEstimator};
 
-use crate::arrays::{arg_dt, real, vector};
-use crate::control::{put_slot, set_slot, table_names};
-use crate::errors::{param, ParameterError, ShapeError};
+use crate::arrays::{arg_dt, vector};
+use crate::dict::{defaults_dict, read_table};
+use crate::errors::{param, ShapeError};
 
 /// The estimator's configuration: defaults with the dict's overrides by name, validated.
 pub fn estimator_config(d: Option<&Bound<'_, PyDict>>) -> PyResult<EstimatorConfig> {
     let mut c = EstimatorConfig::default();
     if let Some(d) = d {
-        for (k, v) in d.iter() {
-            let key: String = k
-                .extract()
-                .map_err(|_| PyTypeError::new_err("estimator parameter names must be strings"))?;
-            match c.param_mut(&key) {
-                Some(slot) => set_slot(slot, &v, &key, real)?,
-                None => {
-                    return Err(ParameterError::new_err(format!(
-                        "unknown estimator parameter '{key}'; expected one of: {}",
-                        table_names(EstimatorConfig::PARAMS).join(", ")
-                    )))
-                }
-            }
-        }
+        read_table(d, "estimator", &mut c, EstimatorConfig::param_mut)?;
     }
     c.validate().map_err(param)?;
     Ok(c)
@@ -39,14 +25,7 @@ pub fn estimator_config(d: Option<&Bound<'_, PyDict>>) -> PyResult<EstimatorConf
 /// The estimator's default parameters, as a dict.
 #[pyfunction]
 pub fn estimator_defaults(py: Python<'_>) -> PyResult<Bound<'_, PyDict>> {
-    let d = PyDict::new(py);
-    let c = EstimatorConfig::default();
-    for p in EstimatorConfig::PARAMS {
-        if let Some(v) = c.param(p.name) {
-            put_slot(&d, p.name, v)?;
-        }
-    }
-    Ok(d)
+    defaults_dict::<EstimatorConfig>(py)
 }
 
 /// Position, velocity and bias estimates of one period.

@@ -223,7 +223,11 @@ impl SensorSuite {
             let (sp, sa) = (self.cfg.mocap_position_noise, self.cfg.mocap_angle_noise);
             let p = truth.position.map(|v| v + sp * self.rng_mocap.normal());
             let a = truth.euler.map(|v| v + sa * self.rng_mocap.normal());
-            if let (Some(prev), Some(kp)) = (self.last_frame_position, self.last_frame_k) {
+            // With the estimator the differentiated velocity is not used: not computed.
+            let differentiate = self.translational.is_none();
+            if let (true, Some(prev), Some(kp)) =
+                (differentiate, self.last_frame_position, self.last_frame_k)
+            {
                 // The interval since the last frame that arrived (longer after a dropout).
                 let h = (self.k - kp) as f64 * self.dt;
                 let alpha = 1.0 - exp(-2.0 * core::f64::consts::PI * self.cfg.velocity_cutoff * h);

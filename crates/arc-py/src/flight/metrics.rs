@@ -7,7 +7,7 @@ use pyo3::types::{PyDict, PyList};
 use arc_core::sim::metrics::{EventMetrics, Metrics};
 use arc_core::sim::outcome::OutcomeLimits;
 
-use crate::control::put_slot;
+use crate::dict::defaults_dict;
 
 fn event_dict<'py>(py: Python<'py>, e: &EventMetrics) -> PyResult<Bound<'py, PyDict>> {
     let d = PyDict::new(py);
@@ -79,12 +79,5 @@ pub fn metrics_dict<'py>(py: Python<'py>, m: &Metrics) -> PyResult<Bound<'py, Py
 /// Default outcome limits, as a dict.
 #[pyfunction]
 pub fn outcome_limits(py: Python<'_>) -> PyResult<Bound<'_, PyDict>> {
-    let d = PyDict::new(py);
-    let l = OutcomeLimits::default();
-    for p in OutcomeLimits::PARAMS {
-        if let Some(v) = l.param(p.name) {
-            put_slot(&d, p.name, v)?;
-        }
-    }
-    Ok(d)
+    defaults_dict::<OutcomeLimits>(py)
 }

@@ -6,7 +6,6 @@ use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyDictMethods, PyList};
 
 use arc_core::control::{ArcController, PidController};
-use arc_core::params::ParamSet;
 use arc_core::plant::actuator::{RotorLag, RotorLagConfig};
 use arc_core::plant::wind::Wind;
 use arc_core::reference::{Profile, ReferenceGenerator};
@@ -21,8 +20,8 @@ use super::events::{action, profile, trigger};
 use super::sensing::sensing_config;
 use super::wind::wind_config;
 use crate::arrays::{integer, real, string, vector};
-use crate::control::{arc_config, pid_config, put_slot, set_slot, table_names};
-use crate::dict::{dict, optional_dict, req, unknown_keys};
+use crate::control::{arc_config, pid_config, set_slot, table_names};
+use crate::dict::{defaults_dict, dict, optional_dict, read_table, req, unknown_keys};
 use crate::errors::{param, param_at, ParameterError};
 use crate::vehicle::PyVehicle;
 
@@ -175,33 +174,8 @@ pub fn parse_spec(spec: &Bound<'_, PyDict>) -> PyResult<FlightSpec> {
     })
 }
 
-/// Every key of `d` a parameter of `T`'s table (an error naming `what` otherwise), each value
-/// written into the slot `slot` finds for its name.
-fn read_table<T: ParamSet>(
-    d: &Bound<'_, PyDict>,
-    what: &str,
-    target: &mut T,
-    slot: for<'b> fn(&'b mut T, &str) -> Option<&'b mut [f64]>,
-) -> PyResult<()> {
-    unknown_keys(d, &table_names(T::TABLE), what)?;
-    for (k, v) in d.iter() {
-        let key: String = k.extract()?;
-        if let Some(s) = slot(target, &key) {
-            set_slot(s, &v, &key, real)?;
-        }
-    }
-    Ok(())
-}
-
 /// Default rotor lag parameters, as a dict.
 #[pyfunction]
 pub fn rotor_lag_defaults(py: Python<'_>) -> PyResult<Bound<'_, PyDict>> {
-    let d = PyDict::new(py);
-    let c = RotorLagConfig::default();
-    for p in RotorLagConfig::PARAMS {
-        if let Some(v) = c.param(p.name) {
-            put_slot(&d, p.name, v)?;
-        }
-    }
-    Ok(d)
+    defaults_dict::<RotorLagConfig>(py)
 }
