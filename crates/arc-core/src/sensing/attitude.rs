@@ -3,9 +3,17 @@
 //! eq. 9), corrected by the accelerometer's tilt (roll, pitch) every period and by the
 //! motion-capture angles (roll, pitch, yaw) whenever a frame arrives. The per-axis model treats
 //! the bias as entering its own angle's rate, which holds near level flight.
+//!
+//! A frame `delay` periods late is compared with the estimate of its own time, kept in a ring
+//! buffer, not with today's: fusing it as if it were current would pull the estimate back by
+//! the latency and, at 50 ms, make the tilt the translational estimator rotates the
+//! accelerometer with lag by a few milliradians during every manoeuvre. The gain is the present
+//! covariance's; the bias part of the correction is integrated over the latency on its way to
+//! now (docs/derivation.md §15). With `delay` = 0 the arithmetic is exactly the undelayed filter.
 
 use nalgebra::Vector3;
 
+use super::translational::MAX_DELAY_STEPS;
 use crate::kinematics::euler_rates;
 use crate::math::wrap_angle;
 
@@ -47,12 +55,17 @@ impl Axis {
         self.p11 += q_bias;
     }
 
-    fn update(&mut self, innovation: f64, r: f64) {
+    /// Fuse an innovation of the angle `tau` s ago: its correction of the bias also changes
+    /// the angle integrated since, by −τ δb. Returns the corrections (δa at the frame's time,
+    /// δb), zero if they were not finite and so not applied.
+    fn update(&mut self, innovation: f64, r: f64, tau: f64) -> (f64, f64) {
         let s = self.p00 + r;
         let (k0, k1) = (self.p00 / s, self.p01 / s);
-        let (a, b) = (self.angle + k0 * innovation, self.bias + k1 * innovation);
+        let (d0, db) = (k0 * innovation, k1 * innovation);
+        let da = if tau > 0.0 { d0 - tau * db } else { d0 };
+        let (a, b) = (self.angle + da, self.bias + db);
         if !(a.is_finite() && b.is_finite()) {
-            return;
+            return (0.0, 0.0);
         }
         self.angle = a;
         self.bias = b;
@@ -61,6 +74,7 @@ impl Axis {
         self.p00 = (1.0 - k0) * p00;
         self.p01 = (1.0 - k0) * p01;
         self.p11 = p11 - k1 * p01;
+        (d0, db)
     }
 }
 
@@ -71,11 +85,19 @@ pub struct AttitudeFilter {
     dt: f64,
     axes: [Axis; 3],
     initialised: bool,
+    delay: usize,
+    /// The angles of the last periods, before any frame was fused in them: slot `head` is now.
+    past: [[f64; 3]; MAX_DELAY_STEPS],
+    head: usize,
+    filled: usize,
 }
 
 impl AttitudeFilter {
-    /// A filter stepped every `dt` s; it initialises at the first motion-capture frame.
-    pub fn new(cfg: KfConfig, dt: f64) -> Self {
+    /// A filter stepped every `dt` s whose frames arrive `delay` periods after they were taken
+    /// (at most [`MAX_DELAY_STEPS`] − 1; larger is clamped, and the caller validates it: see
+    /// [`super::translational::EstimatorConfig::delay_steps`]). It initialises at the first
+    /// motion-capture frame.
+    pub fn new(cfg: KfConfig, dt: f64, delay: usize) -> Self {
         let b2 = cfg.initial_bias_sigma * cfg.initial_bias_sigma;
         let a2 = cfg.mocap_angle_sigma * cfg.mocap_angle_sigma;
         let axis = Axis {
@@ -90,7 +112,37 @@ impl AttitudeFilter {
             dt,
             axes: [axis; 3],
             initialised: false,
+            delay: delay.min(MAX_DELAY_STEPS - 1),
+            past: [[0.0; 3]; MAX_DELAY_STEPS],
+            head: 0,
+            filled: 0,
         }
+    }
+
+    /// Frame latency compensated, in periods.
+    pub fn delay_steps(&self) -> usize {
+        self.delay
+    }
+
+    fn remember(&mut self) {
+        self.head = (self.head + 1) % MAX_DELAY_STEPS;
+        let now = self.axes.map(|a| a.angle);
+        if let Some(slot) = self.past.get_mut(self.head) {
+            *slot = now;
+        }
+        self.filled = (self.filled + 1).min(MAX_DELAY_STEPS);
+    }
+
+    /// The estimate `delay` periods ago (the oldest kept while the buffer fills).
+    fn then(&self) -> (usize, [f64; 3]) {
+        let back = self.delay.min(self.filled.saturating_sub(1));
+        let idx = (self.head + MAX_DELAY_STEPS - back) % MAX_DELAY_STEPS;
+        let a = self
+            .past
+            .get(idx)
+            .copied()
+            .unwrap_or_else(|| self.axes.map(|a| a.angle));
+        (back, a)
     }
 
     /// Estimated [φ, θ, ψ] (ψ wrapped to (−π, π]).
@@ -110,10 +162,13 @@ impl AttitudeFilter {
     pub fn step(&mut self, gyro: [f64; 3], tilt: [f64; 2], mocap: Option<[f64; 3]>) {
         if !self.initialised {
             if let Some(m) = mocap {
+                // The frame is `delay` periods old; with no rates integrated yet it stands
+                // for now too.
                 for (ax, a) in self.axes.iter_mut().zip(m) {
                     ax.angle = a;
                 }
                 self.initialised = true;
+                self.remember();
             }
             return;
         }
@@ -135,14 +190,26 @@ impl AttitudeFilter {
         let ra = self.cfg.accel_angle_sigma * self.cfg.accel_angle_sigma;
         for (ax, z) in self.axes.iter_mut().zip(tilt) {
             if z.is_finite() {
-                ax.update(z - ax.angle, ra);
+                ax.update(z - ax.angle, ra, 0.0);
             }
         }
+        self.remember();
         if let Some(m) = mocap {
             let rm = self.cfg.mocap_angle_sigma * self.cfg.mocap_angle_sigma;
-            for (ax, z) in self.axes.iter_mut().zip(m) {
-                if z.is_finite() {
-                    ax.update(wrap_angle(z - ax.angle), rm);
+            let (back, then) = self.then();
+            let tau = back as f64 * dt;
+            for (i, ((ax, z), a)) in self.axes.iter_mut().zip(m).zip(then).enumerate() {
+                if !z.is_finite() {
+                    continue;
+                }
+                let (d0, db) = ax.update(wrap_angle(z - a), rm, tau);
+                // The kept estimates since the frame's time get the same correction, so that a
+                // later frame of that stretch is not fused against what this one already fixed.
+                for j in 0..back {
+                    let idx = (self.head + MAX_DELAY_STEPS - j) % MAX_DELAY_STEPS;
+                    if let Some(v) = self.past.get_mut(idx).and_then(|p| p.get_mut(i)) {
+                        *v += d0 - (back - j) as f64 * dt * db;
+                    }
                 }
             }
         }

@@ -169,7 +169,16 @@ impl SensorSuite {
             last_frame_k: None,
             velocity: [0.0; 3],
             gyro_f: None,
-            attitude: AttitudeFilter::new(cfg.kf, dt),
+            // The frames' angles are as late as their positions: the latency the estimator
+            // assumes. With the differentiator none is assumed.
+            attitude: AttitudeFilter::new(
+                cfg.kf,
+                dt,
+                match &cfg.estimator {
+                    Some(e) => e.delay_steps(dt)?,
+                    None => 0,
+                },
+            ),
             translational: match cfg.estimator {
                 Some(e) => Some(translational::TranslationalEstimator::new(e, dt)?),
                 None => None,

@@ -168,3 +168,63 @@ fn a_dropout_makes_position_missing_after_the_frame_age_limit() {
         assert!(m.euler.iter().chain(&m.body_rates).all(|v| v.is_finite()));
     }
 }
+
+/// Roll level until 0.2 s, then ramping at `rate` rad/s, seen by an exact gyro (plus `bias`)
+/// and by exact frames every ten periods that are `late` periods old; the filter compensates
+/// `delay` periods. Returns the largest roll error over the last second of 3 s and the final
+/// bias estimate.
+fn ramp(rate: f64, bias: f64, late: usize, delay: usize) -> (f64, f64) {
+    let dt = 1e-3;
+    let truth = |k: usize| rate * (k as f64 * dt - 0.2).max(0.0);
+    let mut f = AttitudeFilter::new(KfConfig::default(), dt, delay);
+    let mut worst: f64 = 0.0;
+    for k in 0..3000_usize {
+        let frame = (k % 10 == 0).then(|| [truth(k.saturating_sub(late)), 0.0, 0.0]);
+        // The gyro sees the rate of the period that ends now (the filter integrates it first).
+        let gyro = (truth(k) - truth(k.saturating_sub(1))) / dt + bias;
+        f.step([gyro, 0.0, 0.0], [f64::NAN; 2], frame);
+        if k >= 2000 {
+            worst = worst.max((f.angles()[0] - truth(k)).abs());
+        }
+    }
+    (worst, f.bias()[0])
+}
+
+#[test]
+fn late_frames_are_fused_against_the_estimate_of_their_time() {
+    // 50 ms late frames of a 0.5 rad/s ramp: fused as if current they hold the estimate behind
+    // the truth; compared with the kept estimate of their time they leave it exact.
+    let (uncompensated, _) = ramp(0.5, 0.0, 50, 0);
+    let (compensated, _) = ramp(0.5, 0.0, 50, 50);
+    assert!(uncompensated > 5e-3, "uncompensated lag {uncompensated}");
+    assert!(compensated < 1e-9, "compensated error {compensated}");
+    // On time frames, delay 0: the same, exact.
+    assert!(ramp(0.5, 0.0, 0, 0).0 < 1e-9);
+}
+
+#[test]
+fn a_gyro_bias_is_estimated_through_late_frames_without_fusing_one_error_twice() {
+    // Level and still, a 0.02 rad/s gyro bias, frames 50 ms late, one every 10 ms: five are in
+    // flight at once. Each must be fused against the kept estimates as the earlier ones
+    // corrected them; fusing one error five times over-corrects (the bias estimate overshoots
+    // to 0.026 rad/s, measured when the kept estimates were left uncorrected).
+    let dt = 1e-3;
+    let bias = 0.02;
+    let mut f = AttitudeFilter::new(KfConfig::default(), dt, 50);
+    let mut highest: f64 = 0.0;
+    for k in 0..3000_usize {
+        f.step(
+            [bias, 0.0, 0.0],
+            [f64::NAN; 2],
+            (k % 10 == 0).then_some([0.0; 3]),
+        );
+        highest = highest.max(f.bias()[0]);
+    }
+    assert!(highest <= bias, "bias estimate overshot to {highest}");
+    assert!(
+        (f.bias()[0] - bias).abs() < 1e-4,
+        "bias estimate {}",
+        f.bias()[0]
+    );
+    assert!(f.angles()[0].abs() < 1e-4, "roll error {}", f.angles()[0]);
+}
