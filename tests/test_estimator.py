@@ -175,7 +175,8 @@ def test_the_experiment_flies_on_noisy_motion_capture_with_the_estimator(control
     m = quadarc.simulate(sc, log=False, warn=False).metrics
     assert m["outcome"] == "ok"
     assert m["saturation_time"] < 0.1
-    bare = quadarc.simulate(sc.replace(sensing=base), log=False, warn=False).metrics
+    bare = quadarc.simulate(sc.replace(sensing={**base, "estimator": "differentiator"}), log=False,
+                            warn=False).metrics
     assert bare["outcome"] != "ok"
     clean = quadarc.simulate(scenarios.get("paper-experiment", controller=controller, seed=1,
                                            sensing={"estimator": "kalman"}), log=False, warn=False).metrics
@@ -241,3 +242,16 @@ def test_estimates_stay_finite_and_the_outcome_agrees_with_the_logs(noise, laten
         assert inside
     elif r.metrics["outcome"] in ("flyaway", "lost_attitude"):
         assert not inside
+
+
+def test_the_estimator_is_told_the_frames_noise_and_latency_unless_given():
+    # "kalman" (or a dict without them) assumes the noise and latency the simulator draws;
+    # given ones are kept, so a mis-specified filter can still be flown.
+    truth = {"mocap_position_noise": 1e-3, "mocap_latency": 0.05}
+    sc = scenarios.get("paper-experiment", controller="arc", seed=2, duration=6.0)
+    fly = lambda est: quadarc.simulate(sc.replace(sensing={**truth, "estimator": est}), warn=False).state
+    told = fly({"position_noise": 1e-3, "latency": 0.05})
+    np.testing.assert_array_equal(fly("kalman"), told)
+    np.testing.assert_array_equal(fly({}), told)
+    assert not np.array_equal(fly({"latency": 0.01}), told)
+    assert not np.array_equal(fly({"position_noise": 2e-4}), told)

@@ -33,34 +33,77 @@ fn sensing_slot<'a>(c: &'a mut SensingConfig, key: &str) -> Option<&'a mut [f64]
     }
 }
 
-/// `sensing["estimator"]`: None or "differentiator" (velocity by differentiating the frames),
-/// "kalman" (the translational estimator with its defaults), or a dict of its parameters.
-fn estimator_choice(v: &Bound<'_, PyAny>) -> PyResult<Option<EstimatorConfig>> {
-    const MSG: &str = "sensing['estimator'] must be None, 'differentiator', 'kalman' or a dict of \
-                       estimator parameters (quadarc.estimator_defaults())";
+/// How position and velocity are estimated: a translational estimator, or none (velocity by
+/// differentiating the frames).
+struct Choice {
+    estimator: Option<EstimatorConfig>,
+    /// The estimator's assumed frame noise and latency were given, not matched to the truth.
+    noise_given: bool,
+    latency_given: bool,
+}
+
+impl Choice {
+    /// The estimator with its defaults, told the frames' noise and latency.
+    fn kalman() -> Self {
+        Self {
+            estimator: Some(EstimatorConfig::default()),
+            noise_given: false,
+            latency_given: false,
+        }
+    }
+}
+
+impl Default for Choice {
+    /// The default: no estimator (SensingConfig's default).
+    fn default() -> Self {
+        Self {
+            estimator: SensingConfig::default().estimator,
+            noise_given: false,
+            latency_given: false,
+        }
+    }
+}
+
+/// `sensing["estimator"]`: None or "differentiator" (velocity by differentiating the frames,
+/// the default), "kalman" (the translational estimator with its defaults) or a dict of its
+/// parameters.
+fn estimator_choice(v: &Bound<'_, PyAny>) -> PyResult<Choice> {
+    const MSG: &str = "sensing['estimator'] must be None, 'differentiator', 'kalman' or a dict \
+                       of estimator parameters (quadarc.estimator_defaults())";
+    let none = Choice {
+        estimator: None,
+        ..Choice::kalman()
+    };
     if v.is_none() {
-        return Ok(None);
+        return Ok(none);
     }
     if let Ok(d) = v.cast::<PyDict>() {
-        return Ok(Some(crate::estimator::estimator_config(Some(d))?));
+        return Ok(Choice {
+            estimator: Some(crate::estimator::estimator_config(Some(d))?),
+            noise_given: d.contains("position_noise")?,
+            latency_given: d.contains("latency")?,
+        });
     }
     match v.extract::<String>().ok().as_deref() {
-        Some("differentiator") => Ok(None),
-        Some("kalman") => Ok(Some(crate::estimator::estimator_config(None)?)),
+        Some("differentiator") => Ok(none),
+        Some("kalman") => Ok(Choice::kalman()),
         Some(other) => Err(ParameterError::new_err(format!("{MSG}, got '{other}'"))),
         None => Err(PyTypeError::new_err(MSG)),
     }
 }
 
-/// The sensing configuration: defaults with the dict's overrides, validated.
+/// The sensing configuration: defaults with the dict's overrides, validated. Unless the
+/// estimator's dict says otherwise, the estimator assumes the frames' noise and latency the
+/// simulator draws (a frame noise of 0 leaves the estimator's default, which must be > 0).
 pub fn sensing_config(d: &Bound<'_, PyDict>) -> PyResult<SensingConfig> {
     let mut c = SensingConfig::default();
+    let mut choice = Choice::default();
     for (k, v) in d.iter() {
         let key: String = k
             .extract()
             .map_err(|_| PyTypeError::new_err("sensing keys must be strings"))?;
         if key == "estimator" {
-            c.estimator = estimator_choice(&v)?;
+            choice = estimator_choice(&v)?;
             continue;
         }
         if key == "dropouts" {
@@ -88,6 +131,15 @@ pub fn sensing_config(d: &Bound<'_, PyDict>) -> PyResult<SensingConfig> {
             }
         }
     }
+    c.estimator = choice.estimator.map(|mut e| {
+        if !choice.noise_given && c.mocap_position_noise > 0.0 {
+            e.position_noise = c.mocap_position_noise;
+        }
+        if !choice.latency_given {
+            e.latency = c.mocap_latency;
+        }
+        e
+    });
     c.validate().map_err(param)?;
     Ok(c)
 }
