@@ -181,6 +181,9 @@ pub struct EventMetrics {
     pub recovery_time: f64,
     /// Time until |θ̂1 − θ1| < theta_band·θ1 for good (+∞ if never; NaN if no estimate).
     pub theta1_settle_time: f64,
+    /// θ̂1/θ1 − 1 at the last control instant before the event: how far noise or a wrong
+    /// model had biased the estimate while nothing changed (NaN if no estimate).
+    pub theta1_bias_before: f64,
     /// Largest horizontal distance from the reference (m).
     pub max_xy_drift: f64,
     /// z − z_d at the end of the window (m).
@@ -200,6 +203,7 @@ impl Default for EventMetrics {
             t_max_rise: 0.0,
             recovery_time: 0.0,
             theta1_settle_time: f64::NAN,
+            theta1_bias_before: f64::NAN,
             max_xy_drift: 0.0,
             z_error_end: 0.0,
             window: 0.0,
@@ -272,6 +276,7 @@ pub struct MetricsAccumulator {
     z_out_now: bool,
     theta_out_now: bool,
     theta_known: bool,
+    theta1_bias: f64,
     holds: [HoldTracker; 3],
     prev_w: Option<[f64; 4]>,
     sum_rate_sq: f64,
@@ -313,6 +318,7 @@ impl MetricsAccumulator {
             z_out_now: false,
             theta_out_now: false,
             theta_known: false,
+            theta1_bias: f64::NAN,
             holds: [HoldTracker::default(); 3],
             prev_w: None,
             sum_rate_sq: 0.0,
@@ -375,6 +381,7 @@ impl MetricsAccumulator {
                 *ev = EventMetrics {
                     time: t,
                     count: 1,
+                    theta1_bias_before: self.theta1_bias,
                     ..EventMetrics::default()
                 };
             }
@@ -403,6 +410,10 @@ impl MetricsAccumulator {
             None
         };
         let theta1_true = theta_true[0];
+        self.theta1_bias = match theta1_hat {
+            Some(th) => th / theta1_true - 1.0,
+            None => f64::NAN,
+        };
         use crate::control::flags::{FAILSAFE_DESCENT, INPUT_REJECTED, MEASUREMENT_HELD};
         let rejected =
             controller.flags & (INPUT_REJECTED | MEASUREMENT_HELD | FAILSAFE_DESCENT) != 0;

@@ -82,6 +82,8 @@ fn without_adaptation_the_offset_is_the_closed_form() {
         m.events[0].z_error_end
     );
     assert!(m.events[0].recovery_time.is_infinite());
+    // Not adapting, θ̂1 is the nominal θ1, which is the truth until the payload arrives.
+    assert_eq!(m.events[0].theta1_bias_before, 0.0);
 }
 
 #[test]
@@ -102,4 +104,5 @@ fn pid_baseline_on_the_paper_simulation_matches_the_cross_check() {
         e.recovery_time
     );
     assert!(e.theta1_settle_time.is_nan());
+    assert!(e.theta1_bias_before.is_nan());
 }

@@ -19,6 +19,7 @@ fn event_dict<'py>(py: Python<'py>, e: &EventMetrics) -> PyResult<Bound<'py, PyD
         ("t_max_rise", e.t_max_rise),
         ("recovery_time", e.recovery_time),
         ("theta1_settle_time", e.theta1_settle_time),
+        ("theta1_bias_before", e.theta1_bias_before),
         ("max_xy_drift", e.max_xy_drift),
         ("z_error_end", e.z_error_end),
         ("window", e.window),
