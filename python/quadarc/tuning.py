@@ -4,8 +4,9 @@ The free gains are the PID baseline's (altitude, attitude and the outer position
 outer position PID that ARC shares (ARC's inner gains are the paper's Table I). Both are tuned
 by the same procedure on the nominal vehicle without payload:
 
-- flight: the paper's experiment (``scenarios.paper_experiment``) with ``payload=0``,
-  QBall2-like sensing, noise seed 0;
+- flights: the paper's experiment (``scenarios.paper_experiment``) with ``payload=0`` and its
+  QBall2-like sensing with the translational estimator on (``TUNING_SENSING``), once per noise
+  seed of ``SEEDS``; every figure below is the mean over those flights;
 - cost: RMS(x − x_d) + RMS(y − y_d) + RMS(z − z_d) over the flight (m), against the filtered
   reference;
 - effort bound: the RMS command rate (metric ``command_rate_rms``, 1/s) may not exceed 1.2 times
@@ -14,14 +15,23 @@ by the same procedure on the nominal vehicle without payload:
   rotor saturation for at most 50 ms in all (a single control period at 0 during the landing
   must not make the cost jump); the bounds enter as the penalty 10·max(0, rate/bound − 1) +
   10·max(0, saturation_time − 0.05 s); a diverged flight costs 1000;
+- robustness: the same flights with harsher frames (``ROBUSTNESS_SENSING``: 2 mm of noise at
+  10 ms, 1 mm at 50 ms), each seed; their tracking does not count, but the fraction of them whose
+  outcome is not ``ok`` adds 1000 × that fraction. Without it the search, seeing only the
+  default 0.2 mm, drives the PID to gains (altitude pole 20 rad/s) that fly away at 1 mm;
 - parametrisation by pole locations, in log space: the outer loop by its triple pole λ_xy
   (kp = 3λ²/g, ki = λ³/g, kd = 3λ/g, the core's rule for its defaults, from
   ``quadarc._core.outer_triple_pole``); the PID's altitude loop by its triple pole λ_z
   (kpz = 3λ², kiz = λ³, kdz = 3λ) and its attitude loop by ω_a (kpa = ω², kda = 2ω, kia = 0.2ω²);
-- optimiser: Nelder–Mead (scipy) from the defaults, at most 40 flights per free parameter.
+- optimiser: Nelder–Mead (scipy) from the defaults, its first simplex a factor 1.5 in every
+  pole, at most 40 evaluations per free parameter, restarted from its result while a restart
+  gains more than 0.1 % (at most 4 restarts).
 
-``quadarc tune`` runs it and writes the result; the committed result is
-python/quadarc/data/tuned_gains.json, which ``paper_experiment`` uses.
+``quadarc tune`` runs it and writes the result. The committed gains,
+python/quadarc/data/tuned_gains.json, which ``paper_experiment`` uses, are still those of the
+procedure as it was before the estimator (one seed, the differentiator, the default simplex):
+this procedure's result flies the PID away at 1–2 mm of noise on seeds outside ``SEEDS``
+(docs/experiment.md), so it is not adopted.
 """
 
 from __future__ import annotations
@@ -65,25 +75,68 @@ def _defaults() -> dict[str, list[float]]:
     return {"arc": [lam_xy], "pid": [float(pid["kdz"]) / 3, float(pid["kda"]) / 2, lam_xy]}
 
 
-def _flight_metrics(controller: str, params: Mapping[str, float]) -> dict[str, Any]:
-    sc = paper_experiment(controller=controller, payload=0.0, seed=0, tuned=False, **params)
+#: Noise seeds of the tuning flights: the cost is their mean, so no gain is fitted to one draw.
+SEEDS = (0, 1, 2)
+
+#: The tuning flights' sensing over the QBall2-like defaults: the translational estimator on.
+TUNING_SENSING: dict[str, Any] = {"estimator": "kalman"}
+
+#: Motion-capture (noise m, latency s) of the robustness flights: the harsher frames the
+#: comparison claims to cover (docs/experiment.md). Gains that do not fly them are refused.
+ROBUSTNESS_SENSING = ((2e-3, 0.01), (1e-3, 0.05))
+
+
+def _fly(controller: str, params: Mapping[str, float], seed: int, **sensing: float) -> dict[str, Any]:
+    sc = paper_experiment(controller=controller, payload=0.0, seed=seed, tuned=False,
+                          sensing={**TUNING_SENSING, **sensing}, **params)
     return simulate(sc, log=False, warn=False).metrics
+
+
+def _flight_metrics(controller: str, params: Mapping[str, float]) -> list[dict[str, Any]]:
+    """The metrics of the tuning flights, one per seed of ``SEEDS``."""
+    return [_fly(controller, params, s) for s in SEEDS]
+
+
+def robustness_failures(controller: str, params: Mapping[str, float]) -> float:
+    """The fraction of the robustness flights (``ROBUSTNESS_SENSING`` × ``SEEDS``) whose
+    outcome is not ``ok``."""
+    outcomes = [_fly(controller, params, s, mocap_position_noise=n, mocap_latency=lat)["outcome"]
+                for n, lat in ROBUSTNESS_SENSING for s in SEEDS]
+    return sum(o != "ok" for o in outcomes) / len(outcomes)
+
+
+def _mean(xs: list[float]) -> float:
+    return float(np.mean(xs))
 
 
 #: Rotor saturation (s) the tuning flight may show without penalty.
 SATURATION_ALLOWANCE = 0.05
+
+#: The cost of gains all of whose robustness flights fail (that of a diverged flight).
+ROBUSTNESS_PENALTY = 1000.0
+
+#: Nelder–Mead's evaluations per free parameter and run, at most.
+MAX_EVALUATIONS = 40
+
+#: Each pole of the first simplex is the start's times this.
+SIMPLEX_STEP = 1.5
+
+#: Restarts of Nelder–Mead from its last result, at most, and the relative gain in cost below
+#: which another is not tried.
+MAX_RESTARTS = 4
+RESTART_GAIN = 1e-3
 
 #: The effort bound as a multiple of ARC's command rate with its default gains.
 EFFORT_MARGIN = 1.2
 
 
 def effort_bound() -> float:
-    """1.2 × the RMS command rate of ARC (Table I, default outer loop) on the tuning flight."""
-    return EFFORT_MARGIN * float(_flight_metrics("arc", {})["command_rate_rms"])
+    """1.2 × the mean RMS command rate of ARC (Table I, default outer loop) on the tuning flights."""
+    return EFFORT_MARGIN * _mean([m["command_rate_rms"] for m in _flight_metrics("arc", {})])
 
 
 def cost(metrics: Mapping[str, Any], bound: float) -> float:
-    """The tuning cost of one flight (see the module docstring)."""
+    """The tuning cost of one flight (see the module docstring); an evaluation is its mean."""
     if metrics["diverged"]:
         return 1000.0
     rms = metrics["rms_error"]
@@ -97,21 +150,40 @@ def _optimise(controller: str, to_params: Callable[..., dict[str, float]], x0: l
     from scipy.optimize import minimize
 
     def f(logx: np.ndarray) -> float:
-        return cost(_flight_metrics(controller, to_params(*np.exp(logx))), bound)
+        params = to_params(*np.exp(logx))
+        j = _mean([cost(m, bound) for m in _flight_metrics(controller, params)])
+        return j + ROBUSTNESS_PENALTY * robustness_failures(controller, params)
 
-    res = minimize(f, np.log(x0), method="Nelder-Mead",
-                   options={"maxfev": 40 * len(x0), "xatol": 1e-3, "fatol": 1e-6})
-    poles = [float(v) for v in np.exp(res.x)]
+    # The first simplex spans a factor SIMPLEX_STEP in every pole: scipy's default (5 % of each
+    # coordinate) is a factor 1.002 for a log-pole near 0, λ near 1, and the search then stalls
+    # where it starts. It restarts from its result with a fresh simplex until a restart gains
+    # less than RESTART_GAIN (a simplex also collapses early in a flat valley).
+    x, fx, evaluations = np.log(x0), np.inf, 0
+    for _ in range(MAX_RESTARTS + 1):
+        simplex = np.vstack([x, x + np.log(SIMPLEX_STEP) * np.eye(len(x))])
+        res = minimize(f, x, method="Nelder-Mead",
+                       options={"maxfev": MAX_EVALUATIONS * len(x0), "xatol": 1e-3, "fatol": 1e-7,
+                                "initial_simplex": simplex})
+        evaluations += int(res.nfev)
+        better = float(res.fun) < fx * (1 - RESTART_GAIN)
+        if float(res.fun) < fx:
+            x, fx = res.x, float(res.fun)
+        if not better:
+            break
+    poles = [float(v) for v in np.exp(x)]
     params = to_params(*poles)
-    m = _flight_metrics(controller, params)
+    ms = _flight_metrics(controller, params)
     return {
         "poles": poles,
         "params": params,
-        "cost": cost(m, bound),
+        "cost": _mean([cost(m, bound) for m in ms]),
         "cost_at_defaults": float(f(np.log(x0))),
-        "rms_error": m["rms_error"],
-        "command_rate_rms": m["command_rate_rms"],
-        "flights": int(res.nfev),
+        "rms_error": {k: _mean([m["rms_error"][k] for m in ms]) for k in ms[0]["rms_error"]},
+        "command_rate_rms": _mean([m["command_rate_rms"] for m in ms]),
+        "saturation_time": _mean([m["saturation_time"] for m in ms]),
+        "robustness_failures": robustness_failures(controller, params),
+        "evaluations": evaluations,
+        "flights": evaluations * len(SEEDS) * (1 + len(ROBUSTNESS_SENSING)),
     }
 
 
@@ -123,6 +195,8 @@ def tune() -> dict[str, Any]:
         "procedure": __doc__.strip().splitlines()[0],
         "command": "quadarc tune --out python/quadarc/data/tuned_gains.json",
         "effort_bound_command_rate_rms": bound,
+        "seeds": list(SEEDS),
+        "robustness_sensing": [list(c) for c in ROBUSTNESS_SENSING],
         "arc": _optimise("arc", arc_outer_params, x0["arc"], bound),
         "pid": _optimise("pid", pid_params, x0["pid"], bound),
     }
