@@ -89,6 +89,16 @@ impl SensingConfig {
     }
 }
 
+/// The acceleration in the world frame (m/s², z up) that the translational estimator predicts
+/// with: the accelerometer's specific force `f` (body frame) rotated by the attitude estimate
+/// `euler` (φ, θ, ψ), gravity `g` added back. A flight computer that runs the estimator itself
+/// (crates/arc-firmware) calls this to get the same bits as [`SensorSuite`].
+pub fn world_acceleration(euler: [f64; 3], f: [f64; 3], g: f64) -> [f64; 3] {
+    let r = rotation(euler[0], euler[1], euler[2]);
+    let a = r * Vector3::from(f) - Vector3::new(0.0, 0.0, g);
+    [a.x, a.y, a.z]
+}
+
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 struct Truth {
     position: [f64; 3],
@@ -290,12 +300,9 @@ impl SensorSuite {
         let est = self.attitude.angles();
         let bias = self.attitude.bias();
         if let Some(tr) = &mut self.translational {
-            // The specific force through the attitude estimate, gravity added back: the
-            // acceleration over the period that ends now.
-            let r = rotation(est[0], est[1], est[2]);
-            let a = r * Vector3::from(fm) - Vector3::new(0.0, 0.0, self.g);
+            // The acceleration over the period that ends now.
             if self.k > 0 {
-                tr.predict([a.x, a.y, a.z]);
+                tr.predict(world_acceleration(est, fm, self.g));
             }
             if new_frame && tr.correct(self.position) {
                 self.last_fused_k = Some(self.k);
