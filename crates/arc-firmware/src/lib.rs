@@ -7,6 +7,16 @@
 //! integrates over [t_k, t_k+1) with the commands held; the reference advances. After the last
 //! period the final state goes into the digest too.
 //!
+//! Two scenarios: [`Scenario::paper`] measures the state exactly, as the paper's simulation
+//! does; [`Scenario::paper_sensed`] flies the full sensed stack as a flight computer would. Its
+//! sensors are arc-core's [`SensorSuite`] (motion capture at 100 Hz, 10 ms late, 1 mm noise;
+//! gyro and accelerometer noise; a fixed seed, so the draws are the same bits everywhere) with
+//! its attitude filter, and the flight computer runs the translational estimator itself each
+//! period ([`estimate`]: predict with the accelerometer rotated by the attitude estimate, fuse
+//! the late frame when one arrived), exactly as `SensorSuite` would with the estimator
+//! configured. Position and velocity go to the controller as NaN when no frame was fused for
+//! `max_frame_age`, so the controller's failsafe takes over. `arc-firmware --sensed` flies it.
+//!
 //! The digest is FNV-1a (64 bit) over the little-endian bytes of the IEEE-754 bits of every
 //! logged number, so two builds agree on it only if they computed the same bits. The C test
 //! program crates/arc-ffi/c/flight_test.c computes the same digest over the same flight through
@@ -21,7 +31,9 @@ extern crate std;
 use arc_core::control::{flags, ArcController};
 use arc_core::math::max;
 use arc_core::reference::{Profile, ReferenceGenerator, ReferenceSample, Setpoint};
-use arc_core::state::Z;
+use arc_core::sensing::translational::{EstimatorConfig, EstimatorStatus, TranslationalEstimator};
+use arc_core::sensing::{world_acceleration, SensingConfig, SensorSuite};
+use arc_core::state::{VX, VY, VZ, Z};
 use arc_core::{Commands, Error, Measurement, Payload, Plant, State, Vehicle};
 
 /// FNV-1a, 64 bit.
@@ -90,6 +102,19 @@ pub struct Scenario {
     pub payload_offset: [f64; 3],
     /// RK4 sub-steps of the plant per period.
     pub substeps: u32,
+    /// The sensed stack, or None for the exact state as the measurement.
+    pub sensing: Option<Sensed>,
+}
+
+/// What the sensors of a sensed scenario draw and what its estimator assumes.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Sensed {
+    /// The sensors' truth (rates, latency, noise) and, in `estimator`, what the translational
+    /// estimator assumes. With `estimator` None the controller gets the sensing chain's own
+    /// estimate: position from the last frame, velocity by filtered differentiation.
+    pub config: SensingConfig,
+    /// Seed of the sensors' noise.
+    pub seed: u64,
 }
 
 impl Scenario {
@@ -107,6 +132,30 @@ impl Scenario {
             payload_mass: 0.4,
             payload_offset: [0.0; 3],
             substeps: 1,
+            sensing: None,
+        }
+    }
+
+    /// The paper's scenario flown on sensors: motion capture at 100 Hz, 10 ms late, with 1 mm
+    /// position noise (the "1 mm" case, where differentiated velocity no longer flies),
+    /// the other sensors at arc-core's defaults, seed 1; the translational estimator assuming
+    /// that noise and latency, its other parameters at their defaults.
+    pub fn paper_sensed() -> Self {
+        let estimator = EstimatorConfig {
+            position_noise: 1e-3,
+            latency: 0.01,
+            ..EstimatorConfig::default()
+        };
+        let config = SensingConfig {
+            mocap_rate: 100.0,
+            mocap_latency: 0.01,
+            mocap_position_noise: 1e-3,
+            estimator: Some(estimator),
+            ..SensingConfig::default()
+        };
+        Self {
+            sensing: Some(Sensed { config, seed: 1 }),
+            ..Self::paper()
         }
     }
 }
@@ -130,6 +179,9 @@ pub struct Summary {
     pub saturated: u64,
     /// True if the plant refused a step (non-finite state) and the flight was stopped.
     pub stopped: bool,
+    /// The translational estimator's counters after the last period (sensed scenarios with an
+    /// estimator only).
+    pub estimator: Option<EstimatorStatus>,
 }
 
 /// The controller's step, kept out of line so that a profiler (callgrind's
@@ -137,6 +189,100 @@ pub struct Summary {
 #[inline(never)]
 pub fn control(c: &mut ArcController, m: &Measurement, r: &ReferenceSample, dt: f64) -> Commands {
     c.step(m, r, dt)
+}
+
+/// The simulated sensors and their attitude filter, kept out of line like [`control`].
+#[inline(never)]
+pub fn sense(sensors: &mut SensorSuite, s: &State, accel: [f64; 3]) -> Measurement {
+    sensors.measure(s, accel)
+}
+
+/// One period of the translational estimator, kept out of line like [`control`]: predict with
+/// the accelerometer's specific force `f` rotated by the attitude estimate `euler`, gravity `g`
+/// added back (not in the first period: no interval has passed), then fuse `frame` if a
+/// motion-capture frame arrived. Returns the position and velocity now (NaN before the first
+/// frame).
+#[inline(never)]
+pub fn estimate(
+    e: &mut TranslationalEstimator,
+    predict: bool,
+    euler: [f64; 3],
+    f: [f64; 3],
+    g: f64,
+    frame: Option<[f64; 3]>,
+) -> ([f64; 3], [f64; 3]) {
+    if predict {
+        e.predict(world_acceleration(euler, f, g));
+    }
+    if let Some(p) = frame {
+        e.correct(p);
+    }
+    (e.position(), e.velocity())
+}
+
+/// The flight computer's sensing of a sensed scenario: the sensors (with the attitude filter)
+/// and the translational estimator, if the configuration has one.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct FlightSensing {
+    sensors: SensorSuite,
+    estimator: Option<TranslationalEstimator>,
+    periods: u64,
+    dt: f64,
+    g: f64,
+    max_frame_age: f64,
+}
+
+impl FlightSensing {
+    /// Sensors sampled every `dt` s under gravity `g`, from the scenario's configuration.
+    pub fn new(sensed: &Sensed, dt: f64, g: f64) -> Result<Self, Error> {
+        let cfg = sensed.config;
+        // The sensors without the estimator: the flight computer runs it (`estimate`).
+        let sensors = SensorSuite::new(
+            SensingConfig {
+                estimator: None,
+                ..cfg
+            },
+            dt,
+            g,
+            sensed.seed,
+        )?;
+        let estimator = match cfg.estimator {
+            Some(e) => Some(TranslationalEstimator::new(e, dt)?),
+            None => None,
+        };
+        Ok(Self {
+            sensors,
+            estimator,
+            periods: 0,
+            dt,
+            g,
+            max_frame_age: cfg.max_frame_age,
+        })
+    }
+
+    /// The estimator, if there is one.
+    pub fn estimator(&self) -> Option<&TranslationalEstimator> {
+        self.estimator.as_ref()
+    }
+
+    /// One period: the true state and the true acceleration over the last period (m/s²) in,
+    /// the measurement the controller gets out.
+    pub fn measure(&mut self, s: &State, accel: [f64; 3]) -> Measurement {
+        let mut m = sense(&mut self.sensors, s, accel);
+        let first = self.periods == 0;
+        self.periods = self.periods.saturating_add(1);
+        let Some(e) = &mut self.estimator else {
+            return m;
+        };
+        let status = self.sensors.status();
+        // Without an estimator configured, the sensors report a new frame's position as it is.
+        let frame = status.new_frame.then_some(m.position);
+        let (p, v) = estimate(e, !first, m.euler, status.accel, self.g, frame);
+        let fresh = e.periods_since_fused() as f64 * self.dt <= self.max_frame_age;
+        m.position = if fresh { p } else { [f64::NAN; 3] };
+        m.velocity = if fresh { v } else { [f64::NAN; 3] };
+        m
+    }
 }
 
 /// The plant, the controller (defaults for the QBall2) and the reference of a scenario.
@@ -155,12 +301,19 @@ pub fn setup(sc: &Scenario) -> Result<(Plant, ArcController, ReferenceGenerator)
 }
 
 /// Fly the scenario from rest on the floor. `on_period(k, state, commands)` sees every period.
+///
+/// With sensing, the sensors are given the true acceleration as the mean over the last period
+/// (zero in the first), as arc-core's simulator gives it.
 pub fn fly_with(
     sc: &Scenario,
     mut on_period: impl FnMut(u64, &State, &Commands),
 ) -> Result<Summary, Error> {
     let (mut plant, mut ctrl, mut reference) = setup(sc)?;
     let payload = Payload::new(sc.payload_mass, sc.payload_offset)?;
+    let mut sensing = match &sc.sensing {
+        Some(sensed) => Some(FlightSensing::new(sensed, sc.dt, plant.vehicle().g())?),
+        None => None,
+    };
     let mut s: State = [0.0; 12];
     let mut hash = Fnv1a::new();
     let mut sum = Summary {
@@ -172,13 +325,24 @@ pub fn fly_with(
         rejected: 0,
         saturated: 0,
         stopped: false,
+        estimator: None,
     };
+    let mut prev_velocity = [0.0; 3];
     for k in 0..sc.steps {
         if k == sc.payload_step {
             plant.attach(payload);
         }
         let r = reference.sample();
-        let m = Measurement::from_state(&s);
+        let v = [s[VX], s[VY], s[VZ]];
+        let m = match &mut sensing {
+            Some(fs) => {
+                let ([vx, vy, vz], [px, py, pz]) = (v, prev_velocity);
+                let a = [(vx - px) / sc.dt, (vy - py) / sc.dt, (vz - pz) / sc.dt];
+                fs.measure(&s, a)
+            }
+            None => Measurement::from_state(&s),
+        };
+        prev_velocity = v;
         let w = control(&mut ctrl, &m, &r, sc.dt);
         hash.write_all(&s);
         hash.write_all(&w);
@@ -204,6 +368,10 @@ pub fn fly_with(
     sum.digest = hash.finish();
     sum.final_state = s;
     sum.theta_hat = ctrl.theta_hat();
+    sum.estimator = sensing
+        .as_ref()
+        .and_then(|fs| fs.estimator())
+        .map(|e| *e.status());
     Ok(sum)
 }
 

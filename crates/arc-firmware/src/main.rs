@@ -1,5 +1,7 @@
 //! Flies the paper's scenario in the firmware loop of the `arc_firmware` library and prints its
-//! digest and a few numbers. `arc-firmware [DURATION_S [PAYLOAD_AT_S]]` (defaults 30 and 15).
+//! digest and a few numbers. `arc-firmware [--sensed] [DURATION_S [PAYLOAD_AT_S]]` (defaults 30
+//! and 15); with `--sensed`, the paper's scenario on sensors and the translational estimator
+//! (`Scenario::paper_sensed`).
 //!
 //! Built for the Cortex-A9 (`--profile firmware --target armv7-unknown-linux-gnueabihf`) and run
 //! under `qemu-arm -cpu cortex-a9`, it must print the same digest as the x86_64 build:
@@ -19,18 +21,29 @@ fn seconds(arg: Option<String>, default: f64) -> Result<f64, String> {
     }
 }
 
+const USAGE: &str = "usage: arc-firmware [--sensed] [DURATION_S [PAYLOAD_AT_S]]";
+
 fn main() -> ExitCode {
-    let mut args = std::env::args().skip(1);
-    let mut sc = Scenario::paper();
+    let mut args = std::env::args().skip(1).peekable();
+    let sensed = args.next_if(|a| a == "--sensed").is_some();
+    let mut sc = if sensed {
+        Scenario::paper_sensed()
+    } else {
+        Scenario::paper()
+    };
     let parsed =
         seconds(args.next(), 30.0).and_then(|d| seconds(args.next(), 15.0).map(|p| (d, p)));
     let (duration, payload_at) = match parsed {
         Ok(v) => v,
         Err(e) => {
-            eprintln!("arc-firmware: {e}\nusage: arc-firmware [DURATION_S [PAYLOAD_AT_S]]");
+            eprintln!("arc-firmware: {e}\n{USAGE}");
             return ExitCode::from(2);
         }
     };
+    if let Some(extra) = args.next() {
+        eprintln!("arc-firmware: unexpected argument: {extra}\n{USAGE}");
+        return ExitCode::from(2);
+    }
     sc.steps = (duration / sc.dt).round() as u64;
     sc.payload_step = (payload_at / sc.dt).round() as u64;
     let s = match fly(&sc) {
@@ -42,8 +55,18 @@ fn main() -> ExitCode {
     };
     let [x, y, z, ..] = s.final_state;
     println!(
-        "scenario: {} periods of {} s, payload {} kg from period {}",
-        sc.steps, sc.dt, sc.payload_mass, sc.payload_step
+        "scenario: {} periods of {} s, payload {} kg from period {}{}",
+        sc.steps,
+        sc.dt,
+        sc.payload_mass,
+        sc.payload_step,
+        match &sc.sensing {
+            Some(x) => format!(
+                ", sensed (motion capture {} Hz, {} s late, {} m noise; seed {})",
+                x.config.mocap_rate, x.config.mocap_latency, x.config.mocap_position_noise, x.seed
+            ),
+            None => String::new(),
+        }
     );
     println!("digest: {:016x}", s.digest);
     println!("periods flown: {}", s.steps);
@@ -57,6 +80,12 @@ fn main() -> ExitCode {
         "periods rejected: {}, with a rotor saturated: {}",
         s.rejected, s.saturated
     );
+    if let Some(e) = &s.estimator {
+        println!(
+            "estimator: frames fused {}, rejected {}, unusable {}, resets {}; last NIS {:.6}",
+            e.fused, e.rejected, e.unusable, e.resets, e.nis
+        );
+    }
     if s.stopped {
         eprintln!("arc-firmware: the plant refused a step; flight stopped");
         return ExitCode::FAILURE;
