@@ -47,11 +47,7 @@ pub unsafe extern "C" fn arc_estimator_init(
     out: *mut *mut ArcEstimator,
 ) -> i32 {
     // SAFETY: the caller's contract.
-    code((|| unsafe {
-        let cfg = read_in(config)?.to_core();
-        let e = TranslationalEstimator::new(cfg, dt).map_err(invalid);
-        init_slot(mem, mem_size, MAGIC_ESTIMATOR, e, out)
-    })())
+    unsafe { estimator::init(mem, mem_size, config, dt, out) }
 }
 
 /// One control period with the world-frame acceleration measured over it (the specific force
@@ -68,10 +64,7 @@ pub unsafe extern "C" fn arc_estimator_predict(
     az: f64,
 ) -> i32 {
     // SAFETY: the caller's contract.
-    code((|| unsafe {
-        slot::<TranslationalEstimator, _>(e, MAGIC_ESTIMATOR)?.predict([ax, ay, az]);
-        Ok(ARC_OK)
-    })())
+    unsafe { estimator::predict(e, ax, ay, az) }
 }
 
 /// A motion-capture position (m) that arrived this period, taken `latency` ago. `ARC_OK` if
@@ -88,14 +81,7 @@ pub unsafe extern "C" fn arc_estimator_correct(
     z: f64,
 ) -> i32 {
     // SAFETY: the caller's contract.
-    code((|| unsafe {
-        let f = slot::<TranslationalEstimator, _>(e, MAGIC_ESTIMATOR)?;
-        Ok(if f.correct([x, y, z]) {
-            ARC_OK
-        } else {
-            ARC_INPUT_REJECTED
-        })
-    })())
+    unsafe { estimator::correct(e, x, y, z) }
 }
 
 /// The estimate now and the counters, into `*out`.
@@ -105,23 +91,5 @@ pub unsafe extern "C" fn arc_estimator_correct(
 #[no_mangle]
 pub unsafe extern "C" fn arc_estimator_get(e: *mut ArcEstimator, out: *mut ArcEstimate) -> i32 {
     // SAFETY: the caller's contract.
-    code((|| unsafe {
-        let f = slot::<TranslationalEstimator, _>(e, MAGIC_ESTIMATOR)?;
-        check(out.cast_const())?;
-        let s = f.status();
-        out.write(ArcEstimate {
-            position: f.position(),
-            velocity: f.velocity(),
-            bias: f.bias(),
-            innovation: s.innovation,
-            nis: s.nis,
-            fused: s.fused,
-            rejected: s.rejected,
-            unusable: s.unusable,
-            resets: s.resets,
-            accel_rejected: s.accel_rejected,
-            periods_since_fused: f.periods_since_fused(),
-        });
-        Ok(ARC_OK)
-    })())
+    unsafe { estimator::get(e, out) }
 }

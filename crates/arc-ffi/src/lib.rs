@@ -65,6 +65,8 @@ mod export_queries;
 mod export_controller;
 // Exported: the plant and the reference, for software-in-the-loop tests.
 mod export_sil;
+// The translational estimator, as Rust-ABI functions.
+pub mod estimator;
 // Exported: the translational estimator.
 mod export_estimator;
 

@@ -1,9 +1,11 @@
-//! The no-panic proof of the controller step: each function below wraps one entry point, and
+//! The no-panic proof of the controller step and of the translational estimator's predict and
+//! correct: each function below wraps one entry point, and
 //! with the `prove` feature each carries `#[no_panic]`. no-panic makes the link fail unless the
 //! optimiser removed every path by which the function could panic, so a successful link of this
 //! program (profile `nopanic`: release with fat LTO) proves those entry points panic-free.
 //!
-//! The C ABI's functions are wrapped through their Rust-ABI twins in `arc_ffi::controller`: a
+//! The C ABI's functions are wrapped through their Rust-ABI twins in `arc_ffi::controller` and
+//! `arc_ffi::estimator`: a
 //! call through an `extern "C"` function cannot unwind by construction (it aborts), so a proof
 //! on it would prove nothing.
 //!
@@ -16,6 +18,7 @@ use std::ptr;
 
 use arc_core::control::ArcController;
 use arc_core::reference::{Profile, ReferenceGenerator, ReferenceSample, Setpoint};
+use arc_core::sensing::translational::{EstimatorConfig, TranslationalEstimator};
 use arc_core::{Commands, Measurement, Plant, Vehicle};
 use arc_ffi as ffi;
 #[cfg(feature = "prove")]
@@ -102,6 +105,59 @@ unsafe fn ffi_config(c: *mut ffi::ArcController, out: *mut ffi::ArcConfig) -> i3
     unsafe { ffi::controller::config(c, out) }
 }
 
+/// `TranslationalEstimator::predict`.
+#[cfg_attr(feature = "prove", no_panic)]
+#[inline(never)]
+fn core_predict(e: &mut TranslationalEstimator, accel: [f64; 3]) {
+    e.predict(accel)
+}
+
+/// `TranslationalEstimator::correct`.
+#[cfg_attr(feature = "prove", no_panic)]
+#[inline(never)]
+fn core_correct(e: &mut TranslationalEstimator, position: [f64; 3]) -> bool {
+    e.correct(position)
+}
+
+/// `arc_estimator_init`.
+#[cfg_attr(feature = "prove", no_panic)]
+#[inline(never)]
+unsafe fn ffi_estimator_init(
+    mem: *mut std::ffi::c_void,
+    size: usize,
+    cfg: *const ffi::ArcEstimatorConfig,
+    dt: f64,
+    out: *mut *mut ffi::ArcEstimator,
+) -> i32 {
+    unsafe { ffi::estimator::init(mem, size, cfg, dt, out) }
+}
+
+/// `arc_estimator_predict`.
+#[cfg_attr(feature = "prove", no_panic)]
+#[inline(never)]
+unsafe fn ffi_estimator_predict(e: *mut ffi::ArcEstimator, a: [f64; 3]) -> i32 {
+    unsafe { ffi::estimator::predict(e, a[0], a[1], a[2]) }
+}
+
+/// `arc_estimator_correct`.
+#[cfg_attr(feature = "prove", no_panic)]
+#[inline(never)]
+unsafe fn ffi_estimator_correct(e: *mut ffi::ArcEstimator, p: [f64; 3]) -> i32 {
+    unsafe { ffi::estimator::correct(e, p[0], p[1], p[2]) }
+}
+
+/// `arc_estimator_get`.
+#[cfg_attr(feature = "prove", no_panic)]
+#[inline(never)]
+unsafe fn ffi_estimator_get(e: *mut ffi::ArcEstimator, out: *mut ffi::ArcEstimate) -> i32 {
+    unsafe { ffi::estimator::get(e, out) }
+}
+
+/// A block of at least `bytes` bytes, aligned to 8.
+fn block(bytes: usize) -> Vec<MaybeUninit<u64>> {
+    vec![MaybeUninit::uninit(); bytes / 8 + 1]
+}
+
 /// Indexing with an index the optimiser cannot bound: may panic, so with `negative-control`
 /// the link must fail.
 #[cfg(feature = "negative-control")]
@@ -137,11 +193,10 @@ fn main() {
         codes += i64::from(ffi::arc_vehicle_qball2(&mut vehicle));
         codes += i64::from(ffi::arc_config_default(&vehicle, &mut cfg));
     }
-    let mut block: Vec<MaybeUninit<u64>> = Vec::with_capacity(ffi::arc_controller_size() / 8 + 1);
-    block.resize(ffi::arc_controller_size() / 8 + 1, MaybeUninit::uninit());
+    let mut ctrl_block = block(ffi::arc_controller_size());
     let mut handle: *mut ffi::ArcController = ptr::null_mut();
-    let mem = black_box(block.as_mut_ptr().cast::<std::ffi::c_void>());
-    let size = black_box(block.len() * 8);
+    let mem = black_box(ctrl_block.as_mut_ptr().cast::<std::ffi::c_void>());
+    let size = black_box(ctrl_block.len() * 8);
     unsafe {
         codes += i64::from(ffi_init(mem, size, &cfg, &mut handle));
         codes += i64::from(ffi_set_gains(handle, black_box(&cfg.gains)));
@@ -152,10 +207,31 @@ fn main() {
     }
 
     let dt = black_box(1e-3);
+    // The translational estimator, in Rust and through the C ABI, fed the flight's true
+    // acceleration and its positions 10 periods late every 10th period.
+    let Ok(mut est) = TranslationalEstimator::new(EstimatorConfig::default(), dt) else {
+        return;
+    };
+    let mut est_cfg = ffi::ArcEstimatorConfig::default();
+    let mut est_block = block(ffi::arc_estimator_size());
+    let mut est_handle: *mut ffi::ArcEstimator = ptr::null_mut();
+    unsafe {
+        codes += i64::from(ffi::arc_estimator_config_default(&mut est_cfg));
+        codes += i64::from(ffi_estimator_init(
+            black_box(est_block.as_mut_ptr().cast::<std::ffi::c_void>()),
+            black_box(est_block.len() * 8),
+            &est_cfg,
+            dt,
+            &mut est_handle,
+        ));
+    }
+    let mut late = [[0.0; 3]; 10];
+    let mut fused = 0u64;
+    let mut estimate = ffi::ArcEstimate::default();
     let mut s = [0.0; 12];
     let mut differ = 0u32;
     let mut status = ffi::ArcStatus::default();
-    for _ in 0..2_000 {
+    for k in 0..2_000usize {
         let r = reference.sample();
         let m = Measurement::from_state(&s);
         let w = core_step(&mut ctrl, black_box(&m), black_box(&r), dt);
@@ -183,23 +259,44 @@ fn main() {
             codes += i64::from(ffi_status(handle, &mut status));
         }
         differ += u32::from(fw.w != w);
+        let v = [s[3], s[4], s[5]];
         match plant.step(&s, &w, dt) {
             Ok(next) => s = next,
             Err(_) => break,
         }
+        let a = black_box([0, 1, 2].map(|i| (s[3 + i] - v[i]) / dt));
+        core_predict(&mut est, a);
+        let slot = &mut late[k % 10];
+        let frame = black_box(*slot);
+        *slot = [s[0], s[1], s[2]];
+        unsafe {
+            codes += i64::from(ffi_estimator_predict(est_handle, a));
+        }
+        if k % 10 == 9 {
+            fused += u64::from(core_correct(&mut est, frame));
+            unsafe {
+                codes += i64::from(ffi_estimator_correct(est_handle, frame));
+            }
+        }
+        unsafe {
+            codes += i64::from(ffi_estimator_get(est_handle, &mut estimate));
+        }
+        differ +=
+            u32::from(estimate.position.map(f64::to_bits) != est.position().map(f64::to_bits));
         reference.advance();
     }
     #[cfg(feature = "negative-control")]
     println!("{}", may_panic(&status.w, black_box(7)));
     println!(
         "no-panic proof linked (feature prove: {}); 2000 periods, z = {:.6} m, \
-         theta_hat1 = {:.6}, C-ABI result codes summed = {codes}, periods where the C ABI and \
-         the Rust API differ = {differ}",
+         theta_hat1 = {:.6}, estimated z = {:.6} m from {fused} frames fused, C-ABI result \
+         codes summed = {codes}, periods where the C ABI and the Rust API differ = {differ}",
         cfg!(feature = "prove"),
         s[2],
         status.theta_hat[0],
+        est.position()[2],
     );
-    if codes != 0 || differ != 0 {
+    if codes != 0 || differ != 0 || fused < 190 {
         std::process::exit(1);
     }
 }
