@@ -1,8 +1,9 @@
 //! `cargo xtask arm`: the flight-firmware checks (docs/firmware.md). arc-core and the firmware
 //! loop cross-built for the Cortex-A9 (Linux and bare metal), the firmware flown under qemu with
-//! the same digest as on the host, the C ABI's header up to date and its C test flown under
-//! qemu, the controller step proven free of panics (no-panic on the host, nm on the linked ARM
-//! step), and the cost figures printed. Installs what it needs (as root, with apt-get and cargo
+//! the same digest as on the host (the paper's scenario and the sensed one, `--sensed`), the C
+//! ABI's header up to date and its C test flown under qemu, the controller step and the
+//! translational estimator proven free of panics (no-panic on the host, nm on the linked ARM
+//! code), and the cost figures printed. Installs what it needs (as root, with apt-get and cargo
 //! install) and skips what is already there. Stops at the first failure.
 
 use std::collections::BTreeSet;
@@ -32,6 +33,8 @@ const C_TEST: &str = "crates/arc-ffi/c/flight_test.c";
 const HOST_DIR: &str = "target/firmware";
 /// Periods of the paper's flight (30 s at 1 kHz), as the firmware and the C test fly it.
 const PERIODS: u64 = 30_000;
+/// The firmware's argument for the sensed scenario (`Scenario::paper_sensed`).
+const SENSED: &str = "--sensed";
 
 /// The symbols of the panic machinery in `nm -C` output; the EHABI personality routines, named
 /// by unwind tables but called by nothing, are not.
@@ -51,6 +54,8 @@ const HEADER_FN_RE: &str = r"\barc_[a-z0-9_]+\(";
 const CONTROLLER_PREFIXES: &[&str] =
     &["arc_controller_", "arc_ffi_", "arc_config_", "arc_vehicle_"];
 const STEP: &str = "arc_controller_step";
+/// The exported functions of the translational estimator.
+const ESTIMATOR_PREFIX: &str = "arc_estimator_";
 
 fn regex(re: &str) -> Regex {
     // The patterns are the constants above; a typo in one is a bug of the xtask, found at once.
@@ -99,9 +104,15 @@ pub fn run(args: &[String]) -> Result {
     builds(&mut p)?;
 
     p.section("the paper's flight, x86_64 against the Cortex-A9 under qemu");
-    let digest = firmware()?;
+    let digest = firmware(&[], "firmware")?;
     p.ok(&format!(
         "arc-firmware: digest {digest} on x86_64 and on the Cortex-A9, every line the same"
+    ));
+
+    p.section("the sensed flight (sensors, attitude filter, translational estimator), x86_64 against the Cortex-A9");
+    let sensed = firmware(&[SENSED], "firmware-sensed")?;
+    p.ok(&format!(
+        "arc-firmware {SENSED}: digest {sensed} on x86_64 and on the Cortex-A9, every line the same"
     ));
 
     p.section("the C ABI from C (crates/arc-ffi/c/flight_test.c)");
@@ -260,19 +271,22 @@ fn print_prefixed(prefix: &str, text: &str) {
     }
 }
 
-/// The paper's flight by the Rust firmware on the host and under qemu: one digest, one output.
-fn firmware() -> Result<String> {
+/// A flight of the Rust firmware (`args`) on the host and under qemu, outputs into
+/// `<name>-host.txt` and `<name>-arm.txt`: one digest, one output.
+fn firmware(args: &[&str], name: &str) -> Result<String> {
     let host_fw = host_firmware();
     let arm_fw = CORTEX_A9_LINUX.firmware_dir().join("arc-firmware");
+    let host_out = out(&format!("{name}-host.txt"));
+    let arm_out = out(&format!("{name}-arm.txt"));
     let host = output_into(
-        &mut Command::new(&host_fw),
-        &out("firmware-host.txt"),
-        &format!("{} failed", host_fw.display()),
+        Command::new(&host_fw).args(args),
+        &host_out,
+        &format!("{} {} failed", host_fw.display(), args.join(" ")),
     )?;
     let arm = output_into(
-        &mut CORTEX_A9.run(&arm_fw),
-        &out("firmware-arm.txt"),
-        &format!("{} failed under qemu", arm_fw.display()),
+        CORTEX_A9.run(&arm_fw).args(args),
+        &arm_out,
+        &format!("{} {} failed under qemu", arm_fw.display(), args.join(" ")),
     )?;
     print_prefixed("  host: ", &host);
     let d = digest(&host);
@@ -283,7 +297,7 @@ fn firmware() -> Result<String> {
         print!("{arm}");
         fail!("the ARM firmware's digest differs from the host's");
     }
-    if read_bytes(&out("firmware-host.txt"))? != read_bytes(&out("firmware-arm.txt"))? {
+    if read_bytes(&host_out)? != read_bytes(&arm_out)? {
         fail!("the ARM firmware printed other numbers");
     }
     Ok(d)
@@ -354,7 +368,7 @@ fn nopanic(command: &str, feature: &str) -> Command {
 fn no_panic_host(p: &mut Progress) -> Result {
     let proof = nopanic("run", "prove").read()?;
     print_prefixed("  ", &proof);
-    p.ok("arc-nopanic: linked with #[no_panic] on ArcController::step, reset and the C ABI's controller functions");
+    p.ok("arc-nopanic: linked with #[no_panic] on ArcController::step, reset, TranslationalEstimator::predict, correct and the C ABI's controller and estimator (init, predict, correct, get) functions");
     let log = out("nopanic-control.log");
     let linked = nopanic("build", "negative-control").log_to(&log)?;
     if linked {
@@ -513,11 +527,22 @@ fn no_panic_arm(p: &mut Progress) -> Result {
         if controller.is_empty() {
             fail!("{}: no controller function exported", lib.display());
         }
+        let estimator: Vec<&str> = exported
+            .iter()
+            .copied()
+            .filter(|s| s.starts_with(ESTIMATOR_PREFIX))
+            .collect();
+        for f in ["init", "predict", "correct", "get"] {
+            if !estimator.contains(&format!("{ESTIMATOR_PREFIX}{f}").as_str()) {
+                fail!("{}: {ESTIMATOR_PREFIX}{f} not exported", lib.display());
+            }
+        }
         let elf = |what: &str| out(&format!("{what}-{tag}.elf"));
         closure.link(&lib, &elf("step"), &[STEP], true)?;
         closure.link(&lib, &elf("controller"), &controller, true)?;
+        closure.link(&lib, &elf("estimator"), &estimator, true)?;
         closure.link(&lib, &elf("abi"), &exported, true)?;
-        for what in ["step", "controller", "abi"] {
+        for what in ["step", "controller", "estimator", "abi"] {
             let found = closure.panics(&elf(what))?;
             if !found.is_empty() {
                 println!("{}", found.join("\n"));
@@ -536,9 +561,10 @@ fn no_panic_arm(p: &mut Progress) -> Result {
             fail!("control: nm saw no panic symbol beside {control}");
         }
         p.ok(&format!(
-            "{tag} ({}): no panic symbol reachable from {STEP}, from the {} controller functions, from all {} exported functions (control with {control}: found)",
+            "{tag} ({}): no panic symbol reachable from {STEP}, from the {} controller functions, from the {} estimator functions, from all {} exported functions (control with {control}: found)",
             lib.display(),
             controller.len(),
+            estimator.len(),
             exported.len()
         ));
     }
@@ -634,6 +660,27 @@ fn cost() -> Result {
         "  x86_64, callgrind: {ir_rust} instructions in {PERIODS} calls of ArcController::step (Rust API, no C ABI) = {} per step",
         per_call(ir_rust, PERIODS)
     );
+    for (function, what) in [
+        (
+            "arc_firmware::estimate",
+            "the translational estimator (predict, correct on a frame)",
+        ),
+        (
+            "arc_firmware::sense",
+            "the simulated sensors and the attitude filter",
+        ),
+        ("arc_firmware::control", "ArcController::step"),
+    ] {
+        let name = format!(
+            "callgrind-sensed-{}",
+            function.trim_start_matches("arc_firmware::")
+        );
+        let (ir, _) = callgrind_collected(function, &name, &host_firmware(), &[SENSED])?;
+        println!(
+            "  x86_64, callgrind, sensed flight ({SENSED}): {ir} instructions in {PERIODS} calls of {function}, {what} = {} per period",
+            per_call(ir, PERIODS)
+        );
+    }
 
     let arm_test = out("flight_test-arm");
     let trace = trace::measure(
@@ -661,13 +708,29 @@ fn cost() -> Result {
         us / 10.0
     );
     for t in ARM_TARGETS {
-        step_size(t)?;
+        code_size(t, "step", STEP)?;
+        code_size(t, "estimator", "the estimator functions")?;
     }
     let c_arm = read_text(&out("c-arm.txt"))?;
     let c_host = read_text(&out("c-host.txt"))?;
     for (key, arm_label, host_label) in [
         ("memory: ", "memory (Cortex-A9)", "memory (x86_64)"),
+        (
+            "estimator: ",
+            "estimator memory (Cortex-A9)",
+            "estimator memory (x86_64)",
+        ),
         ("stack: ", "stack (Cortex-A9, qemu)", "stack (x86_64)"),
+        (
+            "estimator stack: ",
+            "estimator stack (Cortex-A9, qemu)",
+            "estimator stack (x86_64)",
+        ),
+        (
+            "sensed period stack: ",
+            "sensed period stack (Cortex-A9, qemu)",
+            "sensed period stack (x86_64)",
+        ),
     ] {
         print_prefixed(&format!("  {arm_label}: "), &after_prefix(&c_arm, key));
         print_prefixed(&format!("  {host_label}: "), &after_prefix(&c_host, key));
@@ -675,12 +738,12 @@ fn cost() -> Result {
     Ok(())
 }
 
-/// The size of the code reachable from the step (the ELF of the panic check).
-fn step_size(t: &Target) -> Result {
-    let sizes = section_sizes(&out(&format!("step-{}.elf", t.tag)))?;
+/// The size of the code reachable from `roots` (the ELF `<elf>-<tag>.elf` of the panic check).
+fn code_size(t: &Target, elf: &str, roots: &str) -> Result {
+    let sizes = section_sizes(&out(&format!("{elf}-{}.elf", t.tag)))?;
     let size_of = |name: &str| sizes.iter().find(|(n, _)| n == name).map(|(_, s)| *s);
     println!(
-        "  code reachable from {STEP} ({}): .text {} bytes, .rodata {} bytes",
+        "  code reachable from {roots} ({}): .text {} bytes, .rodata {} bytes",
         t.tag,
         size_of(".text").map_or(String::new(), |s| s.to_string()),
         size_of(".rodata").unwrap_or(0)

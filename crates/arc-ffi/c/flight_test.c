@@ -13,7 +13,13 @@
  * MODE "all" also checks the error codes, measures the stack the controller step uses (the step
  * runs on a painted stack of its own, switched to with swapcontext; after the flight the
  * untouched words are counted) and flies two more instances on two threads at once, which must
- * give the same digest. MODE "flight" only flies (for callgrind).
+ * give the same digest. Beside the controller it runs the translational estimator each period
+ * on a painted stack of its own (arc_estimator_predict, _correct when a frame arrives, _get), as
+ * the sensed loop of flight firmware would: fed the flight's true acceleration and positions
+ * 10 ms late at 100 Hz, with a NaN frame, an outlier and 0.6 s of offset frames (which end in
+ * a reset) on the way, so that every path of the filter is on the measured stack. The
+ * estimator's output does not feed the controller: the digest stays the paper flight's.
+ * MODE "flight" only flies (for callgrind).
  *
  * The last line is "N passed, M failed"; the exit status is 0 only if nothing failed.
  */
@@ -67,16 +73,63 @@ typedef struct {
     _Alignas(ARC_STORAGE_ALIGN) unsigned char controller[ARC_CONTROLLER_STORAGE];
     _Alignas(ARC_STORAGE_ALIGN) unsigned char plant[ARC_PLANT_STORAGE];
     _Alignas(ARC_STORAGE_ALIGN) unsigned char reference[ARC_REFERENCE_STORAGE];
+    _Alignas(ARC_STORAGE_ALIGN) unsigned char estimator[ARC_ESTIMATOR_STORAGE];
 } instance_memory;
 
-/* ---- The controller step on a painted stack of its own ----------------------------------- */
+/* ---- The controller step and the estimator on painted stacks of their own ---------------- */
 
 #define STEP_STACK_BYTES (64 * 1024)
 #define PAINT 0xA5C3F00Du
 
-/* AAPCS wants an 8-byte aligned stack pointer; the optimised code relies on it. */
-static _Alignas(16) uint32_t step_stack[STEP_STACK_BYTES / 4];
-static ucontext_t main_ctx, step_ctx;
+/* A coroutine on a painted stack that runs `fn(arg)` each time it is switched to. */
+typedef struct {
+    /* AAPCS wants an 8-byte aligned stack pointer; the optimised code relies on it. */
+    _Alignas(16) uint32_t stack[STEP_STACK_BYTES / 4];
+    ucontext_t ctx;
+    void (*fn)(void *);
+    void *arg;
+    uintptr_t frame; /* address of a local in the frame of the measured calls' caller */
+} painted;
+
+static painted step_stack, estimator_stack;
+static ucontext_t main_ctx;
+static painted *entering; /* the coroutine being switched to */
+
+static void coroutine(void) {
+    painted *p = entering;
+    for (;;) {
+        p->fn(p->arg);
+        swapcontext(&p->ctx, &main_ctx);
+    }
+}
+
+static void run_painted(painted *p, void (*fn)(void *), void *arg) {
+    p->fn = fn;
+    p->arg = arg;
+    entering = p;
+    swapcontext(&main_ctx, &p->ctx);
+}
+
+static void paint(painted *p) {
+    for (size_t i = 0; i < sizeof p->stack / 4; i++) {
+        ((volatile uint32_t *)p->stack)[i] = PAINT;
+    }
+    getcontext(&p->ctx);
+    p->ctx.uc_stack.ss_sp = p->stack;
+    p->ctx.uc_stack.ss_size = sizeof p->stack;
+    p->ctx.uc_link = NULL;
+    makecontext(&p->ctx, coroutine, 0);
+}
+
+/* Bytes from the lowest word written on the stack of `p` up to `top`. */
+static size_t stack_used_below(const painted *p, uintptr_t top) {
+    size_t i = 0;
+    while (i < sizeof p->stack / 4 && ((const volatile uint32_t *)p->stack)[i] == PAINT) {
+        i++;
+    }
+    return (size_t)(top - (uintptr_t)&p->stack[i]);
+}
+
 static struct {
     ArcController *c;
     const ArcMeasurement *m;
@@ -85,15 +138,12 @@ static struct {
     ArcCommands *out;
     int rc;
 } call;
-static uintptr_t coroutine_frame; /* address of a local of the coroutine's own frame */
 
-static void step_coroutine(void) {
+static void step_call(void *unused) {
+    (void)unused;
     volatile int here = 0;
-    coroutine_frame = (uintptr_t)&here;
-    for (;;) {
-        call.rc = arc_controller_step(call.c, call.m, call.r, call.dt, call.out);
-        swapcontext(&step_ctx, &main_ctx);
-    }
+    step_stack.frame = (uintptr_t)&here;
+    call.rc = arc_controller_step(call.c, call.m, call.r, call.dt, call.out);
 }
 
 static int painted_step(ArcController *c, const ArcMeasurement *m, const ArcReference *r,
@@ -103,28 +153,30 @@ static int painted_step(ArcController *c, const ArcMeasurement *m, const ArcRefe
     call.r = r;
     call.dt = dt;
     call.out = out;
-    swapcontext(&main_ctx, &step_ctx);
+    run_painted(&step_stack, step_call, NULL);
     return call.rc;
 }
 
-static void paint_step_stack(void) {
-    for (size_t i = 0; i < sizeof step_stack / 4; i++) {
-        ((volatile uint32_t *)step_stack)[i] = PAINT;
-    }
-    getcontext(&step_ctx);
-    step_ctx.uc_stack.ss_sp = step_stack;
-    step_ctx.uc_stack.ss_size = sizeof step_stack;
-    step_ctx.uc_link = NULL;
-    makecontext(&step_ctx, step_coroutine, 0);
-}
+/* One period of the estimator as sensed firmware runs it: predict, correct if a frame came. */
+typedef struct {
+    ArcEstimator *e;
+    double accel[3];
+    double frame[3];
+    int has_frame;
+    int rc;          /* first result code that was neither ARC_OK nor ARC_INPUT_REJECTED */
+    ArcEstimate out;
+} estimator_call;
 
-/* Bytes from the lowest word written on the step stack up to `top`. */
-static size_t stack_used_below(uintptr_t top) {
-    size_t i = 0;
-    while (i < sizeof step_stack / 4 && ((volatile uint32_t *)step_stack)[i] == PAINT) {
-        i++;
+static void estimator_period(void *arg) {
+    estimator_call *c = arg;
+    volatile int here = 0;
+    estimator_stack.frame = (uintptr_t)&here;
+    int rc = arc_estimator_predict(c->e, c->accel[0], c->accel[1], c->accel[2]);
+    if (rc == ARC_OK && c->has_frame) {
+        rc = arc_estimator_correct(c->e, c->frame[0], c->frame[1], c->frame[2]);
     }
-    return (size_t)(top - (uintptr_t)&step_stack[i]);
+    if (rc == ARC_OK || rc == ARC_INPUT_REJECTED) rc = arc_estimator_get(c->e, &c->out);
+    if (rc != ARC_OK && c->rc == ARC_OK) c->rc = rc;
 }
 
 /* ---- One flight --------------------------------------------------------------------------- */
@@ -132,13 +184,14 @@ static size_t stack_used_below(uintptr_t top) {
 typedef struct {
     long steps;
     long payload_step;
-    int painted;   /* run the step on the painted stack */
+    int painted;   /* run the step on the painted stack, and the estimator beside it */
     uint64_t digest;
     long flown;
     long rejected;
     double state[12];
     double theta_hat[4];
     int error;     /* first unexpected result code, 0 if none */
+    ArcEstimate estimate; /* the estimator's counters after the flight (painted only) */
 } flight;
 
 __attribute__((noinline)) static void fly(flight *f) {
@@ -159,12 +212,17 @@ __attribute__((noinline)) static void fly(flight *f) {
     ArcController *c = NULL;
     ArcPlant *p = NULL;
     ArcReferenceGenerator *g = NULL;
+    ArcEstimatorConfig est_config;
+    estimator_call est = {.rc = ARC_OK};
     int rc = arc_vehicle_qball2(&vehicle);
     if (rc == ARC_OK) rc = arc_config_default(&vehicle, &config);
     if (rc == ARC_OK) rc = arc_controller_init(mem->controller, sizeof mem->controller, &config, &c);
     if (rc == ARC_OK) rc = arc_plant_init(mem->plant, sizeof mem->plant, &vehicle, 1, &p);
     if (rc == ARC_OK)
         rc = arc_reference_init(mem->reference, sizeof mem->reference, &profiles, 4.0, 1e-3, &g);
+    if (rc == ARC_OK && f->painted) rc = arc_estimator_config_default(&est_config);
+    if (rc == ARC_OK && f->painted)
+        rc = arc_estimator_init(mem->estimator, sizeof mem->estimator, &est_config, 1e-3, &est.e);
     f->error = rc;
     if (rc != ARC_OK) {
         free(mem);
@@ -178,6 +236,8 @@ __attribute__((noinline)) static void fly(flight *f) {
     fnv_init(&h);
     f->flown = 0;
     f->rejected = 0;
+    double late[10][3]; /* positions of the last 10 periods: frames are 10 ms late */
+    memset(late, 0, sizeof late);
     for (long k = 0; k < f->steps; k++) {
         if (k == f->payload_step) {
             rc = arc_plant_attach_payload(p, 0.4, 0.0, 0.0, 0.0);
@@ -198,10 +258,24 @@ __attribute__((noinline)) static void fly(flight *f) {
         fnv_doubles(&h, s.s, 12);
         fnv_doubles(&h, w.w, 4);
         f->flown = k + 1;
+        double v[3] = {s.s[3], s.s[4], s.s[5]};
         rc = arc_plant_step(p, &s, &w, dt, &s);
         if (rc == ARC_OK) rc = arc_reference_advance(g);
         if (rc != ARC_OK) break;
+        if (f->painted) {
+            for (int i = 0; i < 3; i++) est.accel[i] = (s.s[3 + i] - v[i]) / dt;
+            double *slot = late[k % 10];
+            memcpy(est.frame, slot, sizeof est.frame);
+            memcpy(slot, s.s, sizeof est.frame);
+            est.has_frame = k % 10 == 9;
+            if (k == 5009) est.frame[0] = NAN;                 /* unusable */
+            if (k == 8009) est.frame[2] += 0.5;                /* an outlier, rejected */
+            if (k >= 20009 && k < 20600) est.frame[1] += 0.5;  /* offset frames: a reset */
+            run_painted(&estimator_stack, estimator_period, &est);
+        }
     }
+    if (f->painted && est.rc != ARC_OK) rc = est.rc;
+    f->estimate = est.out;
     if (rc != ARC_INPUT_REJECTED) f->error = rc;
     fnv_doubles(&h, s.s, 12);
     f->digest = h.h;
@@ -386,7 +460,8 @@ int main(int argc, char **argv) {
     if (all) check_estimator();
 
     flight f = {.steps = steps, .payload_step = payload_step, .painted = all};
-    if (all) paint_step_stack();
+    if (all) paint(&step_stack);
+    if (all) paint(&estimator_stack);
     fly(&f);
     CHECK(f.error == ARC_OK, "flight result code %d", f.error);
     CHECK(f.flown == steps, "flew %ld of %ld periods", f.flown, steps);
@@ -404,13 +479,32 @@ int main(int argc, char **argv) {
            f.theta_hat[2], f.theta_hat[3]);
 
     if (all) {
-        uintptr_t top = (uintptr_t)step_stack + sizeof step_stack;
-        size_t total = stack_used_below(top);
-        size_t step = stack_used_below(coroutine_frame);
-        CHECK(total < sizeof step_stack - 1024, "the painted stack was nearly exhausted");
+        uintptr_t top = (uintptr_t)step_stack.stack + sizeof step_stack.stack;
+        size_t total = stack_used_below(&step_stack, top);
+        size_t step = stack_used_below(&step_stack, step_stack.frame);
+        CHECK(total < sizeof step_stack.stack - 1024, "the painted stack was nearly exhausted");
         printf("stack: arc_controller_step used at most %zu bytes below its caller's frame "
                "(%zu bytes of the %d-byte coroutine stack in all), over %ld steps\n",
                step, total, STEP_STACK_BYTES, f.flown);
+        uintptr_t etop = (uintptr_t)estimator_stack.stack + sizeof estimator_stack.stack;
+        size_t etotal = stack_used_below(&estimator_stack, etop);
+        size_t eperiod = stack_used_below(&estimator_stack, estimator_stack.frame);
+        CHECK(etotal < sizeof estimator_stack.stack - 1024, "the painted stack was nearly exhausted");
+        const ArcEstimate *es = &f.estimate;
+        CHECK(es->fused > 2800 && es->rejected >= 2 && es->unusable == 1 && es->resets >= 1,
+              "estimator: fused %llu, rejected %llu, unusable %llu, resets %llu",
+              (unsigned long long)es->fused, (unsigned long long)es->rejected,
+              (unsigned long long)es->unusable, (unsigned long long)es->resets);
+        CHECK(fabs(es->position[2] - f.state[2]) < 0.01, "estimated z %.6f, true %.6f",
+              es->position[2], f.state[2]);
+        printf("estimator stack: arc_estimator_predict, _correct and _get used at most %zu bytes "
+               "below their caller's frame, over %ld periods (frames fused %llu, rejected %llu, "
+               "unusable %llu, resets %llu)\n",
+               eperiod, f.flown, (unsigned long long)es->fused, (unsigned long long)es->rejected,
+               (unsigned long long)es->unusable, (unsigned long long)es->resets);
+        printf("sensed period stack: the estimator then the controller step from one frame use "
+               "at most %zu bytes below it\n",
+               eperiod > step ? eperiod : step);
 
         /* Two more instances at once on two threads: no shared state, the same bits. */
         flight t[2] = {{.steps = steps, .payload_step = payload_step},
