@@ -19,8 +19,10 @@
 //!
 //! The digest is FNV-1a (64 bit) over the little-endian bytes of the IEEE-754 bits of every
 //! logged number, so two builds agree on it only if they computed the same bits. The C test
-//! program crates/arc-ffi/c/flight_test.c computes the same digest over the same flight through
-//! the C ABI.
+//! program crates/arc-ffi/c/flight_test.c computes the same digest over the paper's flight
+//! through the C ABI (the sensed flight needs arc-core's simulated sensors, which the C ABI does
+//! not export; `cargo xtask arm` compares its x86_64 and Cortex-A9 digests). The measured
+//! figures (digests, stack, code size, instruction counts): benches/README.md, Flight computer.
 //!
 //! `no_std`, no heap: the loop needs only core.
 #![no_std]
