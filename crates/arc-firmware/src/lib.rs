@@ -239,15 +239,7 @@ impl FlightSensing {
     pub fn new(sensed: &Sensed, dt: f64, g: f64) -> Result<Self, Error> {
         let cfg = sensed.config;
         // The sensors without the estimator: the flight computer runs it (`estimate`).
-        let sensors = SensorSuite::new(
-            SensingConfig {
-                estimator: None,
-                ..cfg
-            },
-            dt,
-            g,
-            sensed.seed,
-        )?;
+        let sensors = SensorSuite::without_estimator(cfg, dt, g, sensed.seed)?;
         let estimator = match cfg.estimator {
             Some(e) => Some(TranslationalEstimator::new(e, dt)?),
             None => None,

@@ -150,6 +150,29 @@ pub struct SensorSuite {
 impl SensorSuite {
     /// A sensing chain sampled every `dt` s, with noise from `seed`.
     pub fn new(cfg: SensingConfig, dt: f64, g: f64, seed: u64) -> Result<Self, Error> {
+        Self::build(cfg, dt, g, seed, true)
+    }
+
+    /// The sensors and the attitude filter of `cfg` for a flight computer that runs the
+    /// translational estimator of `cfg.estimator` itself: the attitude filter compensates the
+    /// latency that estimator assumes, as in [`SensorSuite::new`], but position and velocity
+    /// come from the frames (the estimator is not run here).
+    pub fn without_estimator(
+        cfg: SensingConfig,
+        dt: f64,
+        g: f64,
+        seed: u64,
+    ) -> Result<Self, Error> {
+        Self::build(cfg, dt, g, seed, false)
+    }
+
+    fn build(
+        cfg: SensingConfig,
+        dt: f64,
+        g: f64,
+        seed: u64,
+        run_estimator: bool,
+    ) -> Result<Self, Error> {
         cfg.validate()?;
         let dt = positive("dt", dt)?;
         let frame_every = libm::round(1.0 / (cfg.mocap_rate * dt)).max(1.0) as u64;
@@ -190,8 +213,10 @@ impl SensorSuite {
                 },
             ),
             translational: match cfg.estimator {
-                Some(e) => Some(translational::TranslationalEstimator::new(e, dt)?),
-                None => None,
+                Some(e) if run_estimator => {
+                    Some(translational::TranslationalEstimator::new(e, dt)?)
+                }
+                _ => None,
             },
             last_fused_k: None,
             g,
