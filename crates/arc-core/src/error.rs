@@ -63,6 +63,15 @@ pub enum Error {
         /// Its capacity.
         capacity: usize,
     },
+    /// A choice (stored as its index) that is not one of the indices of its names.
+    NotAChoice {
+        /// Name of the offending field.
+        field: &'static str,
+        /// The value given.
+        value: f64,
+        /// The names of the choices, index 0 first.
+        choices: &'static [&'static str],
+    },
     /// Items that must be in time order are not.
     NotInTimeOrder {
         /// Name of the offending sequence.
@@ -96,6 +105,18 @@ impl fmt::Display for Error {
             Error::NotPositiveDefinite { field } => write!(f, "{field} must be positive definite"),
             Error::CapacityExceeded { field, capacity } => {
                 write!(f, "{field} holds at most {capacity} items")
+            }
+            Error::NotAChoice {
+                field,
+                value,
+                choices,
+            } => {
+                write!(f, "{field} must be one of")?;
+                for (i, c) in choices.iter().enumerate() {
+                    let sep = if i == 0 { "" } else { "," };
+                    write!(f, "{sep} {i} ('{c}')")?;
+                }
+                write!(f, ", got {value}")
             }
             Error::NotInTimeOrder { field, value } => {
                 write!(

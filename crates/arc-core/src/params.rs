@@ -36,6 +36,13 @@ pub enum Check {
         /// Exclusive upper bound.
         max: f64,
     },
+    /// One of named choices, stored as its index (0.0, 1.0, ...) so that it travels in the
+    /// table's flat list of f64 like every other row (the C mirror, the Python dict readers);
+    /// the readers that face users take and give the names.
+    OneOf {
+        /// The names of the choices, index 0 first (the default is usually 0).
+        names: &'static [&'static str],
+    },
 }
 
 impl Check {
@@ -71,6 +78,14 @@ impl Check {
                     })
                 }
             }
+            Check::OneOf { names } => match choice_index(names, value) {
+                Some(_) => Ok(value),
+                None => Err(Error::NotAChoice {
+                    field,
+                    value,
+                    choices: names,
+                }),
+            },
         }
     }
 
@@ -78,7 +93,10 @@ impl Check {
     pub fn min(self) -> Option<f64> {
         match self {
             Check::Finite => None,
-            Check::Positive | Check::NonNegative | Check::PositiveAtMost { .. } => Some(0.0),
+            Check::Positive
+            | Check::NonNegative
+            | Check::PositiveAtMost { .. }
+            | Check::OneOf { .. } => Some(0.0),
             Check::Open { min, .. } => Some(min),
         }
     }
@@ -87,9 +105,33 @@ impl Check {
     pub fn max(self) -> Option<f64> {
         match self {
             Check::Open { max, .. } | Check::PositiveAtMost { max } => Some(max),
+            Check::OneOf { names } => Some(names.len().saturating_sub(1) as f64),
             _ => None,
         }
     }
+
+    /// The names of a [`Check::OneOf`] row, None for any other check.
+    pub fn choices(self) -> Option<&'static [&'static str]> {
+        match self {
+            Check::OneOf { names } => Some(names),
+            _ => None,
+        }
+    }
+}
+
+/// The index `value` stands for among `names`: Some(i) iff `value` is exactly i as f64 for an
+/// i < `names.len()`.
+pub fn choice_index(names: &[&str], value: f64) -> Option<usize> {
+    names
+        .iter()
+        .enumerate()
+        .find(|(i, _)| *i as f64 == value)
+        .map(|(i, _)| i)
+}
+
+/// The index of the choice called `name` among `names`, as the f64 a [`Check::OneOf`] row holds.
+pub fn choice_value(names: &[&str], name: &str) -> Option<f64> {
+    names.iter().position(|n| *n == name).map(|i| i as f64)
 }
 
 /// One row of a parameter table.
@@ -482,6 +524,39 @@ mod tests {
             })
         );
         assert_eq!((c.min(), c.max()), (Some(0.0), Some(1.0)));
+    }
+
+    #[test]
+    fn one_of_takes_exactly_the_indices_of_its_names() {
+        const NAMES: &[&str] = &["a", "b", "c"];
+        let c = Check::OneOf { names: NAMES };
+        for (i, n) in NAMES.iter().enumerate() {
+            assert_eq!(c.apply("f", i as f64), Ok(i as f64));
+            assert_eq!(choice_value(NAMES, n), Some(i as f64));
+            assert_eq!(choice_index(NAMES, i as f64), Some(i));
+        }
+        for bad in [-1.0, 0.5, 3.0, f64::NAN, f64::INFINITY] {
+            assert!(matches!(
+                c.apply("f", bad),
+                Err(Error::NotAChoice {
+                    field: "f",
+                    choices: NAMES,
+                    ..
+                })
+            ));
+            assert_eq!(choice_index(NAMES, bad), None);
+        }
+        assert_eq!(choice_value(NAMES, "A"), None);
+        assert_eq!(
+            (c.min(), c.max(), c.choices()),
+            (Some(0.0), Some(2.0), Some(NAMES))
+        );
+        assert_eq!(Check::Positive.choices(), None);
+        let e = c.apply("f", 0.5).unwrap_err();
+        assert_eq!(
+            std::format!("{e}"),
+            "f must be one of 0 ('a'), 1 ('b'), 2 ('c'), got 0.5"
+        );
     }
 
     #[test]

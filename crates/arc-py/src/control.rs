@@ -10,11 +10,11 @@ use arc_core::control::supervisor::SafetyConfig;
 use arc_core::control::{
     flags, ArcConfig, ArcController, ArcGains, OuterPidGains, PidConfig, PidGains, ReferenceSample,
 };
-use arc_core::params::ParamInfo;
+use arc_core::params::{choice_index, choice_value, find, ParamInfo};
 use arc_core::Measurement;
 
 use crate::arrays::{arg_dt, boolean, fixed_rows, real, vector, vector_into};
-use crate::errors::{param, param_at};
+use crate::errors::{param, param_at, ParameterError};
 use crate::vehicle::opt_vehicle;
 
 /// A configuration error; a disordered parameter box also names the two arguments that set it.
@@ -56,6 +56,66 @@ fn first_slot(found: [Option<&mut [f64]>; 3]) -> Option<&mut [f64]> {
 fn arc_slot<'a>(c: &'a mut ArcConfig, key: &str) -> Option<&'a mut [f64]> {
     let (s, g, o) = (&mut c.safety, &mut c.gains, &mut c.outer);
     first_slot([s.param_mut(key), g.param_mut(key), o.param_mut(key)])
+}
+
+/// The table row named `key` of an ARC configuration's tables, if any.
+fn arc_row(key: &str) -> Option<&'static ParamInfo> {
+    find(SafetyConfig::PARAMS, key)
+        .or_else(|| find(ArcGains::PARAMS, key))
+        .or_else(|| find(OuterPidGains::PARAMS, key))
+}
+
+/// The names of a choice row, quoted and joined for a message.
+fn quoted(names: &[&str]) -> String {
+    let q: Vec<String> = names.iter().map(|n| format!("'{n}'")).collect();
+    q.join(", ")
+}
+
+/// The value a choice row holds for the Python value `v`, which must be one of `names`.
+fn choice(v: &Bound<'_, PyAny>, key: &str, names: &[&str]) -> PyResult<f64> {
+    match v.extract::<String>() {
+        Ok(name) => choice_value(names, &name).ok_or_else(|| {
+            ParameterError::new_err(format!(
+                "{key} must be one of {}, got '{name}'",
+                quoted(names)
+            ))
+        }),
+        Err(_) => Err(PyTypeError::new_err(format!(
+            "{key} must be one of the strings {}",
+            quoted(names)
+        ))),
+    }
+}
+
+/// Write the Python value `v` into the slot of the row `row` named `key`: a choice row by the
+/// name of its choice, any other as [`set_slot`] with [`real`].
+pub fn set_row(
+    row: Option<&ParamInfo>,
+    slot: &mut [f64],
+    v: &Bound<'_, PyAny>,
+    key: &str,
+) -> PyResult<()> {
+    match (row.and_then(|p| p.check.choices()), slot) {
+        (Some(names), [x]) => *x = choice(v, key, names)?,
+        (_, slot) => set_slot(slot, v, key, real)?,
+    }
+    Ok(())
+}
+
+/// Put the slot of the row `row` into `d` under `key`: a choice row as the name of its choice,
+/// any other as [`put_slot`].
+pub fn put_row(
+    d: &Bound<'_, PyDict>,
+    row: Option<&ParamInfo>,
+    key: &str,
+    slot: &[f64],
+) -> PyResult<()> {
+    if let (Some(names), [x]) = (row.and_then(|p| p.check.choices()), slot) {
+        if let Some(name) = choice_index(names, *x).and_then(|i| names.get(i)) {
+            return d.set_item(key, *name);
+        }
+    }
+    put_slot(d, key, slot)
 }
 
 /// Write the Python value `v` into the table slot `slot` named `key`: a number for a scalar
@@ -120,7 +180,7 @@ pub fn arc_config(
             "land_detector" => cfg.safety.land_detector = boolean(&v, "land_detector")?,
             _ => {
                 if let Some(slot) = arc_slot(&mut cfg, &key) {
-                    set_slot(slot, &v, &key, real)?;
+                    set_row(arc_row(&key), slot, &v, &key)?;
                 }
             }
         }
@@ -189,7 +249,7 @@ pub fn config_dict<'py>(py: Python<'py>, cfg: &ArcConfig) -> PyResult<Bound<'py,
     let mut c = *cfg;
     for k in arc_params() {
         if let Some(v) = arc_slot(&mut c, k) {
-            put_slot(&d, k, v)?;
+            put_row(&d, arc_row(k), k, v)?;
         }
     }
     d.set_item("land_detector", cfg.safety.land_detector)?;

@@ -7,10 +7,9 @@ use pyo3::exceptions::PyTypeError;
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyDictMethods};
 
-use arc_core::params::{components, ParamSet};
+use arc_core::params::{components, find, ParamSet};
 
-use crate::arrays::real;
-use crate::control::{put_slot, set_slot, table_names};
+use crate::control::{put_row, set_row, table_names};
 use crate::errors::ParameterError;
 
 /// Every key of `d` is a string among `allowed`; otherwise an error naming the dict `what`.
@@ -55,7 +54,7 @@ pub fn optional_dict<'py>(
 }
 
 /// Every key of `d` a parameter of `T`'s table (an error naming `what` otherwise), each value
-/// written into the slot `slot` finds for its name.
+/// written into the slot `slot` finds for its name (a choice row by the name of its choice).
 pub fn read_table<T: ParamSet>(
     d: &Bound<'_, PyDict>,
     what: &str,
@@ -66,13 +65,14 @@ pub fn read_table<T: ParamSet>(
     for (k, v) in d.iter() {
         let key: String = k.extract()?;
         if let Some(s) = slot(target, &key) {
-            set_slot(s, &v, &key, real)?;
+            set_row(find(T::TABLE, &key), s, &v, &key)?;
         }
     }
     Ok(())
 }
 
-/// The defaults of `T`'s table as a dict (a scalar per scalar row, a list per array row).
+/// The defaults of `T`'s table as a dict (a scalar per scalar row, a list per array row, the
+/// name of its choice per choice row).
 pub fn defaults_dict<T: ParamSet>(py: Python<'_>) -> PyResult<Bound<'_, PyDict>> {
     let mut values = vec![0.0; components(T::TABLE)];
     T::default().values(&mut values);
@@ -80,7 +80,7 @@ pub fn defaults_dict<T: ParamSet>(py: Python<'_>) -> PyResult<Bound<'_, PyDict>>
     let mut rest = values.as_slice();
     for p in T::TABLE {
         let (row, tail) = rest.split_at(p.len.min(rest.len()));
-        put_slot(&d, p.name, row)?;
+        put_row(&d, Some(p), p.name, row)?;
         rest = tail;
     }
     Ok(d)
