@@ -148,14 +148,16 @@ ARC_KEYS = sorted(quadarc.arc_defaults())
 def arc_params():
     """Controller parameters by name: mostly known names with plausible values, and a box
     around the nominal Θ; also unknown names, bad values and disordered boxes."""
-    scalar_keys = [k for k in ARC_KEYS if k not in ("theta_min", "theta_max", "theta0", "land_detector")]
+    scalar_keys = [k for k in ARC_KEYS if k not in ("theta_min", "theta_max", "theta0", "land_detector", "regressor")]
     theta = np.array(QBALL2.theta)
     box = st.tuples(st.floats(0.3, 0.99), st.floats(1.01, 3.0)).map(
         lambda f: {"theta_min": list(theta * f[0]), "theta_max": list(theta * f[1]), "theta0": list(theta)})
     bad_box = st.fixed_dictionaries({}, optional={k: vector(4, 0.1, 20) for k in ("theta_min", "theta_max", "theta0")})
     scalars = st.dictionaries(mostly(st.sampled_from(scalar_keys), st.sampled_from(["k3", "gamma", "Gamma1", "kpz"])),
                               number(0.01, 1.0), max_size=3)
-    extra = mostly(st.just({}), box, bad_box, st.fixed_dictionaries({"land_detector": mostly(st.booleans(), junk)}))
+    extra = mostly(st.just({}), box, bad_box, st.fixed_dictionaries({"land_detector": mostly(st.booleans(), junk)}),
+                   st.fixed_dictionaries({"regressor": mostly(st.sampled_from(["measured", "desired"]),
+                                                              st.sampled_from(["Desired", "", "measured "]), junk)}))
     return st.tuples(scalars, extra).map(lambda t: {**t[0], **t[1]})
 
 

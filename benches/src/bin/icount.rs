@@ -4,9 +4,9 @@
 //! the count excludes the set-up (flying the paper's simulation to the stretch measured) and
 //! the process start.
 //!
-//! Usage: `icount <case>` with case one of `arc_step`, `arc_step_maneuver`, `closed_loop_step`,
-//! `closed_loop_step_maneuver`, `closed_loop_step_sensing`, `estimator_step`, `prefilter_update`,
-//! `rk4_step`;
+//! Usage: `icount <case>` with case one of `arc_step`, `arc_step_desired`, `arc_step_maneuver`,
+//! `closed_loop_step`, `closed_loop_step_maneuver`, `closed_loop_step_sensing`, `estimator_step`,
+//! `prefilter_update`, `rk4_step`;
 //! prints the function to collect in and the number of calls it makes, so the script divides
 //! the collected count by it. Without valgrind it just runs (a smoke test).
 
@@ -17,7 +17,7 @@ use arc_benches::{
     maneuver_flight_at, paper_flight_at, paper_flight_sensing_at, recorded_inputs,
     recorded_maneuver_inputs, Inputs, DT,
 };
-use arc_core::control::ArcController;
+use arc_core::control::{ArcController, Regressor};
 use arc_core::reference::Prefilter;
 use arc_core::sensing::translational::{EstimatorConfig, TranslationalEstimator};
 use arc_core::sim::{AnyController, Flight};
@@ -70,6 +70,13 @@ fn run(case: &str) -> Option<bool> {
             controller_of(&paper_flight_at(T0))?,
             &recorded_inputs(T0, N),
         ),
+        "arc_step_desired" => {
+            // The same stretch with the desired-compensation regressor.
+            let mut c = controller_of(&paper_flight_at(T0))?;
+            c.set_gains(c.config().gains.with_regressor(Regressor::Desired))
+                .ok()?;
+            arc_steps(c, &recorded_inputs(T0, N))
+        }
         "arc_step_maneuver" => arc_steps(
             controller_of(&maneuver_flight_at(T_MANEUVER))?,
             &recorded_maneuver_inputs(T_MANEUVER, N),

@@ -1,7 +1,9 @@
 //! The adaptive robust controller (ARC) of the paper's Section III, with its typos resolved
 //! (docs/derivation.md): four SISO backstepping channels on the design model eq. (13) —
 //! altitude, y → roll, x → pitch, yaw — each with model compensation, stabilising feedback,
-//! robust feedback h²/(4ε) and adaptation of its θ_i by discontinuous projection.
+//! robust feedback h²/(4ε) and adaptation of its θ_i by discontinuous projection. The
+//! `regressor` row selects the paper's form (compensation and regressor on the measured states)
+//! or the desired-compensation form (on the references and θ̂ only, [`regressor`]).
 //!
 //! Inputs: a [`Measurement`] (plant layout; Euler rates are formed inside), a
 //! [`ReferenceSample`] (values and three derivatives), dt (s). Output: rotor commands w ∈ [0, 1]⁴
@@ -22,11 +24,18 @@ use crate::math::{abs, cos, wrap_angle};
 use crate::measurement::Measurement;
 use crate::vehicle::Vehicle;
 
+pub mod regressor;
+use regressor::desired_channel;
+pub use regressor::{Regressor, REGRESSORS};
+
 crate::param_set! {
     /// The inner-loop gains of Table I, by channel: k and ε finite and > 0, Γ finite and ≥ 0.
     /// The defaults are Table I of the paper ("ε_{1,2}" read as ε2, ε3 and "ε_5" as ε4).
     /// Units: ε of the altitude channel in m²/s³, of the attitude channels in rad²/s³
-    /// (condition 1 of docs/derivation.md), Γ in 1/s² (w² units are dimensionless).
+    /// (condition 1 of docs/derivation.md), Γ in 1/s² (w² units are dimensionless). Then the
+    /// regressor choice and the gains only the desired regressor uses (k_s, k_n ≥ 0; defaults:
+    /// the paper simulation's dip and recovery kept, each channel's bound of
+    /// docs/derivation.md §16 met for the default box).
     #[derive(Debug, Clone, Copy, PartialEq)]
     pub struct ArcGains (names "", errors "") {
         /// Altitude: α2 = ż_d − k1 e1.
@@ -61,6 +70,29 @@ crate::param_set! {
         eps4: f64 = 0.05, Positive, "rad²/s³";
         /// Yaw adaptation rate Γ4.
         gamma4: f64 = 20.0, NonNegative, "1/s²";
+        /// Altitude, desired regressor only: linear feedback k_s1 e2/θ̂1 against the difference
+        /// of the measured and the desired compensation (asymptotic tracking needs
+        /// ρ1 (k2 + ks1) > k1, ρ1 = θ1min/θ1max; docs/derivation.md §16).
+        ks1: f64 = 0.0, NonNegative, "1/s";
+        /// Roll, desired regressor only: as ks1 (ρ2 (k6 + ks2) > k5).
+        ks2: f64 = 0.0, NonNegative, "1/s";
+        /// Pitch, desired regressor only: as ks1 (ρ3 (k10 + ks3) > k9).
+        ks3: f64 = 0.0, NonNegative, "1/s";
+        /// Yaw, desired regressor only: as ks1 (ρ4 (k12 + ks4) > k11).
+        ks4: f64 = 10.0, NonNegative, "1/s";
+        /// Altitude, desired regressor only: nonlinear damping k_n1 |e2| e2/θ̂1, which bounds
+        /// the difference's effect for any k2 (the transient bound of docs/derivation.md §16).
+        kn1: f64 = 3.0, NonNegative, "1/m";
+        /// Roll, desired regressor only: as kn1.
+        kn2: f64 = 0.0, NonNegative, "1/rad";
+        /// Pitch, desired regressor only: as kn1.
+        kn3: f64 = 0.0, NonNegative, "1/rad";
+        /// Yaw, desired regressor only: as kn1.
+        kn4: f64 = 0.0, NonNegative, "1/rad";
+        /// Where compensation and regressor are evaluated: 0 on the measured states (the
+        /// paper's ARC), 1 on the desired trajectory (desired-compensation ARC); named
+        /// "measured" and "desired" where users meet it.
+        regressor: f64 = 0.0, OneOf { names: REGRESSORS }, "1";
     }
 }
 
@@ -68,6 +100,19 @@ impl ArcGains {
     /// The adaptation rates [Γ1..Γ4].
     pub fn gammas(&self) -> [f64; 4] {
         [self.gamma1, self.gamma2, self.gamma3, self.gamma4]
+    }
+
+    /// The regressor the `regressor` row selects.
+    pub fn regressor_kind(&self) -> Regressor {
+        Regressor::from_code(self.regressor)
+    }
+
+    /// These gains with the regressor `r`.
+    pub fn with_regressor(self, r: Regressor) -> Self {
+        Self {
+            regressor: r.code(),
+            ..self
+        }
     }
 }
 
@@ -152,11 +197,12 @@ impl ArcConfig {
 /// One channel's command split into its three terms (w² units).
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct ChannelTerms {
-    /// Model compensation u_a (also the regressor).
+    /// Model compensation u_a (also the regressor): κ/θ̂, or κ_d/θ̂ with the desired regressor.
     pub model: f64,
     /// Stabilising feedback u_s1 = −k e / θ̂.
     pub stabilizing: f64,
-    /// Robust feedback u_s2 = −h² e / (4 ε θ̂).
+    /// Robust feedback u_s2 = −h² e / (4 ε θ̂), with the desired regressor
+    /// −(h²/(4ε) + k_s + k_n |e|) e / θ̂.
     pub robust: f64,
 }
 
@@ -492,6 +538,7 @@ impl ArcController {
         let cfg = &self.config;
         let g = cfg.g;
         let k = &cfg.gains;
+        let desired = k.regressor_kind() == Regressor::Desired;
         let th = &self.theta_hat;
         let span = |i: usize| {
             let lo = cfg.theta_min.get(i).copied().unwrap_or(0.0);
@@ -509,7 +556,11 @@ impl ArcController {
         let a2 = zd1 - k.k1 * e1;
         let e2 = vz - a2;
         let a2_dot = zd2 - k.k1 * (vz - zd1);
-        let t1 = channel(g + a2_dot, e2, k.k2, k.eps1, th[0], span(0));
+        let t1 = if desired {
+            desired_channel(g + zd2, e2, k.k2, k.ks1, k.kn1, k.eps1, th[0], span(0))
+        } else {
+            channel(g + a2_dot, e2, k.k2, k.eps1, th[0], span(0))
+        };
 
         // Outer loop → desired roll x5d and pitch x9d with exact derivatives.
         let outer_out = self.outer.compute(&OuterInput {
@@ -528,14 +579,22 @@ impl ArcController {
         let a6 = rd.rate - k.k5 * e5;
         let e6 = phi_dot - a6;
         let a6_dot = rd.accel - k.k5 * (phi_dot - rd.rate);
-        let t2 = channel(a6_dot, e6, k.k6, k.eps2, th[1], span(1));
+        let t2 = if desired {
+            desired_channel(rd.accel, e6, k.k6, k.ks2, k.kn2, k.eps2, th[1], span(1))
+        } else {
+            channel(a6_dot, e6, k.k6, k.eps2, th[1], span(1))
+        };
 
         // Pitch (x9, x10).
         let e9 = theta - pd.value;
         let a10 = pd.rate - k.k9 * e9;
         let e10 = theta_dot - a10;
         let a10_dot = pd.accel - k.k9 * (theta_dot - pd.rate);
-        let t3 = channel(a10_dot, e10, k.k10, k.eps3, th[2], span(2));
+        let t3 = if desired {
+            desired_channel(pd.accel, e10, k.k10, k.ks3, k.kn3, k.eps3, th[2], span(2))
+        } else {
+            channel(a10_dot, e10, k.k10, k.eps3, th[2], span(2))
+        };
 
         // Yaw (x11, x12), error wrapped to (−π, π].
         let [_, psid1, psid2, _] = r.psi;
@@ -543,7 +602,11 @@ impl ArcController {
         let a12 = psid1 - k.k11 * e11;
         let e12 = psi_dot - a12;
         let a12_dot = psid2 - k.k11 * (psi_dot - psid1);
-        let t4 = channel(a12_dot, e12, k.k12, k.eps4, th[3], span(3));
+        let t4 = if desired {
+            desired_channel(psid2, e12, k.k12, k.ks4, k.kn4, k.eps4, th[3], span(3))
+        } else {
+            channel(a12_dot, e12, k.k12, k.eps4, th[3], span(3))
+        };
 
         let errors = ArcErrors {
             e1,

@@ -12,7 +12,7 @@ pub mod projection;
 pub mod supervisor;
 
 pub use crate::reference::ReferenceSample;
-pub use arc::{ArcConfig, ArcController, ArcGains, ArcStatus};
+pub use arc::{ArcConfig, ArcController, ArcGains, ArcStatus, Regressor, REGRESSORS};
 pub use outer::OuterPidGains;
 pub use pid::{PidConfig, PidController, PidGains};
 

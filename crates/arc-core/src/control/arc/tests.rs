@@ -1,5 +1,7 @@
-//! Unit tests of the ARC laws: hover equilibrium, bad input, projection bounds, wrapping, and
-//! the analytic α̇6, α̇10 against central differences along a design-model trajectory.
+//! Unit tests of the ARC laws: hover equilibrium, bad input, projection bounds, wrapping, the
+//! analytic α̇6, α̇10 against central differences along a design-model trajectory, and the
+//! desired-compensation regressor (its selection, its laws, its independence of the measured
+//! state).
 
 use super::*;
 use crate::control::flags;
@@ -8,6 +10,12 @@ use crate::vehicle::Vehicle;
 
 fn ctrl() -> ArcController {
     ArcController::for_vehicle(&Vehicle::qball2()).unwrap()
+}
+
+fn desired_ctrl() -> ArcController {
+    let mut cfg = ArcConfig::for_vehicle(&Vehicle::qball2());
+    cfg.gains = cfg.gains.with_regressor(Regressor::Desired);
+    ArcController::new(cfg).unwrap()
 }
 
 fn hover_meas(z: f64) -> Measurement {
@@ -19,22 +27,25 @@ fn hover_meas(z: f64) -> Measurement {
 
 #[test]
 fn hover_on_target_commands_hover_thrust() {
-    let mut c = ctrl();
-    let w = c.step(
-        &hover_meas(1.0),
-        &ReferenceSample::hold(0.0, 0.0, 1.0, 0.0),
-        1e-3,
-    );
-    let w_hover = Vehicle::qball2().hover_w2().sqrt();
-    for wi in w {
-        assert!((wi - w_hover).abs() < 1e-12);
+    // With either regressor: at rest on target κ = κ_d = g.
+    for mut c in [ctrl(), desired_ctrl()] {
+        let w = c.step(
+            &hover_meas(1.0),
+            &ReferenceSample::hold(0.0, 0.0, 1.0, 0.0),
+            1e-3,
+        );
+        let w_hover = Vehicle::qball2().hover_w2().sqrt();
+        for wi in w {
+            assert!((wi - w_hover).abs() < 1e-12);
+        }
+        let s = c.status();
+        assert_eq!(s.flags, 0);
+        assert_eq!(s.theta_hat, Vehicle::qball2().theta());
+        // u1 = u1a = g/θ̂1 at zero error; the feedback terms vanish.
+        assert!((s.terms[0].model - 9.81 / Vehicle::qball2().theta()[0]).abs() < 1e-12);
+        assert_eq!(s.terms[0].stabilizing, 0.0);
+        assert_eq!(s.terms[0].robust, 0.0);
     }
-    let s = c.status();
-    assert_eq!(s.flags, 0);
-    assert_eq!(s.theta_hat, Vehicle::qball2().theta());
-    // u1 = u1a = g/θ̂1 at zero error; the feedback terms vanish.
-    assert!((s.terms[0].model - 9.81 / Vehicle::qball2().theta()[0]).abs() < 1e-12);
-    assert_eq!(s.terms[0].stabilizing, 0.0);
 }
 
 #[test]
@@ -132,17 +143,17 @@ fn land_detector_freezes_adaptation_on_the_ground() {
     assert!(without - nominal > 10.0 * before_detection, "{without}");
 }
 
-#[test]
-fn estimates_never_leave_their_box() {
-    let mut c = ctrl();
+/// 2·10⁴ steps of `c` on wild random inputs (seeded): every command in [0, 1], every u finite,
+/// θ̂ inside the default box after each; returns how many steps ended with a θ̂ on a bound.
+fn fly_random_inputs(mut c: ArcController, mut seed: u64) -> usize {
     let (lo, hi) = Vehicle::qball2().theta_bounds();
-    let mut seed = 12345u64;
     let mut rnd = |scale: f64| {
         seed = seed
             .wrapping_mul(6364136223846793005)
             .wrapping_add(1442695040888963407);
         ((seed >> 11) as f64 / (1u64 << 53) as f64 - 0.5) * 2.0 * scale
     };
+    let mut at_bound = 0;
     for _ in 0..20000 {
         let m = Measurement {
             position: [rnd(50.0), rnd(50.0), rnd(50.0)],
@@ -158,10 +169,19 @@ fn estimates_never_leave_their_box() {
         };
         let w = c.step(&m, &r, 1e-3);
         assert!(w.iter().all(|v| (0.0..=1.0).contains(v)));
+        assert!(c.status().u.iter().all(|u| u.is_finite()));
         for ((t, l), h) in c.theta_hat().iter().zip(&lo).zip(&hi) {
             assert!(t >= l && t <= h, "{t} outside [{l}, {h}]");
         }
+        at_bound += usize::from(c.status().has(flags::THETA_AT_BOUND));
     }
+    at_bound
+}
+
+#[test]
+fn estimates_never_leave_their_box() {
+    // The inputs are wild enough to drive the estimates onto their bounds.
+    assert!(fly_random_inputs(ctrl(), 12345) > 1000);
 }
 
 #[test]
@@ -363,4 +383,134 @@ fn set_bounds_shows_the_new_estimates_in_the_status() {
     );
     assert_eq!(c.status().theta_hat, c.theta_hat());
     assert_eq!(c.theta_hat(), th.map(|t| 2.0 * t));
+}
+
+#[test]
+fn the_default_regressor_is_the_measured_one() {
+    let g = ArcGains::default();
+    assert_eq!(g.regressor, 0.0);
+    assert_eq!(g.regressor_kind(), Regressor::Measured);
+    assert_eq!(
+        g.with_regressor(Regressor::Desired).regressor_kind(),
+        Regressor::Desired
+    );
+    assert_eq!(REGRESSORS, ["measured", "desired"]);
+    for r in [Regressor::Measured, Regressor::Desired] {
+        assert_eq!(REGRESSORS[r.code() as usize], r.name());
+        assert_eq!(Regressor::from_code(r.code()), r);
+    }
+}
+
+#[test]
+fn a_regressor_that_is_no_choice_is_refused() {
+    let v = Vehicle::qball2();
+    for bad in [0.5, 2.0, -1.0, f64::NAN, f64::INFINITY] {
+        let mut cfg = ArcConfig::for_vehicle(&v);
+        cfg.gains.regressor = bad;
+        assert!(
+            matches!(
+                ArcController::new(cfg),
+                Err(Error::NotAChoice {
+                    field: "regressor",
+                    choices: REGRESSORS,
+                    ..
+                })
+            ),
+            "{bad}"
+        );
+    }
+    let mut cfg = ArcConfig::for_vehicle(&v);
+    cfg.gains.kn3 = -0.1;
+    assert!(matches!(
+        ArcController::new(cfg),
+        Err(Error::Negative { field: "kn3", .. })
+    ));
+    let mut c = ctrl();
+    let g = ArcGains {
+        regressor: 3.0,
+        ..ArcGains::default()
+    };
+    assert!(c.set_gains(g).is_err());
+    assert_eq!(c.config().gains.regressor, 0.0);
+}
+
+#[test]
+fn desired_laws_are_the_formulas_of_the_derivation() {
+    // Altitude and yaw at an arbitrary state against docs/derivation.md §16 written out by
+    // hand: u_a = κ_d/θ̂, u = u_a − k e/θ̂ − (h²/(4ε) + k_s + k_n |e|) e/θ̂, h = (θmax − θmin)|u_a|.
+    let v = Vehicle::qball2();
+    let mut c = desired_ctrl();
+    let m = Measurement {
+        position: [0.0, 0.0, 0.7],
+        velocity: [0.0, 0.0, 0.3],
+        euler: [0.0, 0.0, 0.2],
+        body_rates: [0.0, 0.0, -0.4],
+    };
+    let r = ReferenceSample {
+        x: [0.0; 4],
+        y: [0.0; 4],
+        z: [1.0, 0.2, -0.5, 0.1],
+        psi: [0.1, 0.3, 0.8, 0.0],
+    };
+    c.step(&m, &r, 1e-3);
+    let s = c.status();
+    let gk = ArcGains::default();
+    let (lo, hi) = v.theta_bounds();
+    let th = v.theta();
+    // Altitude: e1 = −0.3, e2 = 0.3 − (0.2 + 0.6) = −0.5, κ_d = g + z̈_d = 9.31.
+    let (e1, e2) = (0.7 - 1.0, 0.3 - (0.2 - gk.k1 * (0.7 - 1.0)));
+    assert!((s.errors.e1 - e1).abs() < 1e-15 && (s.errors.e2 - e2).abs() < 1e-15);
+    let ua = (9.81 - 0.5) / th[0];
+    let h = (hi[0] - lo[0]) * ua;
+    let t = s.terms[0];
+    assert!((t.model - ua).abs() < 1e-14);
+    assert!((t.stabilizing + gk.k2 * e2 / th[0]).abs() < 1e-14);
+    let robust = -(h * h / (4.0 * gk.eps1) + gk.ks1 + gk.kn1 * e2.abs()) * e2 / th[0];
+    assert!((t.robust - robust).abs() < 1e-13, "{} {robust}", t.robust);
+    // Yaw: e11 = 0.1, e12 = −0.4 − (0.3 − 0.5), κ_d = ψ̈_d = 0.8.
+    let e12 = -0.4 - (0.3 - gk.k11 * 0.1);
+    let ua4 = 0.8 / th[3];
+    let h4 = (hi[3] - lo[3]) * ua4;
+    let t4 = s.terms[3];
+    assert!((s.errors.e12 - e12).abs() < 1e-14);
+    assert!((t4.model - ua4).abs() < 1e-15);
+    let robust4 = -(h4 * h4 / (4.0 * gk.eps4) + gk.ks4 + gk.kn4 * e12.abs()) * e12 / th[3];
+    assert!((t4.robust - robust4).abs() < 1e-13);
+    assert!((t4.stabilizing + gk.k12 * e12 / th[3]).abs() < 1e-15);
+}
+
+#[test]
+fn desired_regressor_does_not_see_the_measured_state() {
+    // Altitude and yaw: the regressor (the model term) is the same whatever the measured
+    // position, velocity and heading, at the same θ̂ and reference; the measured one is not.
+    let r = ReferenceSample {
+        x: [0.0; 4],
+        y: [0.0; 4],
+        z: [1.0, 0.2, -0.5, 0.1],
+        psi: [0.1, 0.3, 0.8, 0.0],
+    };
+    let model = |c: ArcController, z: f64, vz: f64, r_rate: f64| {
+        let mut c = c;
+        let m = Measurement {
+            position: [0.0, 0.0, z],
+            velocity: [0.0, 0.0, vz],
+            euler: [0.0, 0.0, 0.3],
+            body_rates: [0.0, 0.0, r_rate],
+        };
+        c.step(&m, &r, 1e-3);
+        [c.status().terms[0].model, c.status().terms[3].model]
+    };
+    let (d, m) = (desired_ctrl(), ctrl());
+    let base_d = model(d, 1.0, 0.0, 0.0);
+    let base_m = model(m, 1.0, 0.0, 0.0);
+    for (z, vz, rr) in [(0.5, 0.4, 0.1), (1.3, -0.7, -0.9), (1.0, 2.0, 3.0)] {
+        assert_eq!(model(d, z, vz, rr), base_d);
+        let other = model(m, z, vz, rr);
+        assert!(other[0] != base_m[0] && other[1] != base_m[1]);
+    }
+}
+
+#[test]
+fn desired_estimates_never_leave_their_box_and_commands_stay_finite() {
+    assert!(fly_random_inputs(desired_ctrl(), 987654321) > 1000);
 }
