@@ -22,7 +22,9 @@ LAYERS = [
     ["catalog", "result"],
     ["scenario_file", "simulate", "report", "sweep.progress", "sweep.columns", "sweep.table", "sweep.grid"],
     ["tuning", "sweep.batches"],
-    ["experiment", "faults", "sweep.run"],
+    ["faults", "sweep.run"],
+    ["noise_study"],
+    ["experiment"],
     ["cli", "sweep"],
     [""],
 ]

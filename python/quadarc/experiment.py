@@ -15,7 +15,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Callable
 
-from quadarc import catalog, plotting
+from quadarc import catalog, noise_study, plotting
 from quadarc._checks import noise_seed
 from quadarc._files import Staged, safe_stem, write_text
 from quadarc.outcome import describe, failed
@@ -104,6 +104,9 @@ def _reproduce(out: Path, progress: Progress | None, seed: int) -> Reproduction:
     done = [0]
     res = {k: _flights(g, progress, done, total) for k, g in groups.items()}
     if progress:
+        progress(total, total, "the noise study")
+    study = noise_study.run(seed)
+    if progress:
         progress(total, total, "figures and tables")
 
     sim, ex, var, sens = res["sim"], res["exp"], {**res["untuned"], **res["variants"]}, res["sens"]
@@ -147,6 +150,7 @@ def _reproduce(out: Path, progress: Progress | None, seed: int) -> Reproduction:
     w.append(plotting.sensitivity_figure(list(SENSITIVITY_FACTORS), pid_d, arc_d, out / "fig_sensitivity_pid_altitude.png",
              "Ranking against the PID's altitude stiffness (experiment)",
              pid_failed=[failed(r.metrics) for r in sens.values()]))
+    w += noise_study.write(study, out)
     stems: dict[str, str] = {}
     for group in res.values():
         for label, r in group.items():
@@ -162,6 +166,9 @@ def _reproduce(out: Path, progress: Progress | None, seed: int) -> Reproduction:
         + "\n## Paper experiment in simulation (QBall2-like sensing, seed %d)\n\n" % seed
         + to_markdown({**ex, **var}, EXPERIMENT_COLUMNS)
         + "\n## Sensitivity to the PID's altitude stiffness\n\n" + sens_md
+        + f"\n## Motion-capture noise and latency (seeds {study.seeds[0]}–{study.seeds[-1]})\n\n"
+        + "Each cell: flights ok of those flown; drift and saturation over the ok flights.\n\n"
+        + study.markdown()
     )
     lines = [f"  {describe(r.metrics):<24} {label}" for group in res.values() for label, r in group.items()]
     n_failed = sum(failed(r.metrics) for group in res.values() for r in group.values())

@@ -209,3 +209,35 @@ def sensitivity_figure(factors: Any, pid: Mapping[str, Any], arc: Mapping[str, f
     fig.savefig(path, dpi=130)
     plt.close(fig)
     return path
+
+
+def noise_study_figure(curves: Mapping[tuple[float, str], Mapping[str, Any]], path: Path, title: str) -> Path:
+    """The noise study: per latency, the fraction of flights whose outcome is ok and the upward
+    drift at the release (median, interquartile range as a band) against the mocap noise."""
+    plt = _plt()
+    latencies = sorted({lat for lat, _ in curves})
+    labels = list(dict.fromkeys(label for _, label in curves))
+    fig, axes = plt.subplots(2, len(latencies), figsize=(5 * len(latencies), 6.5), sharex=True, squeeze=False)
+    for j, lat in enumerate(latencies):
+        top, bottom = axes[0][j], axes[1][j]
+        for (la, label), c in curves.items():
+            if la != lat:
+                continue
+            colour = f"C{labels.index(label)}"
+            top.plot(c["noise"], c["ok"], "o-", color=colour, label=label)
+            bottom.plot(c["noise"], c["median"], "o-", color=colour, label=label)
+            bottom.fill_between(c["noise"], c["q1"], c["q3"], color=colour, alpha=0.2)
+        top.set_title(f"latency {lat * 1e3:g} ms")
+        top.set_ylabel("flights ok")
+        top.set_ylim(-0.05, 1.05)
+        bottom.set_ylabel("release drift (cm), ok flights")
+        bottom.set_xlabel("mocap position noise, 1σ (mm)")
+        bottom.set_xscale("symlog", linthresh=0.2)
+        for ax in (top, bottom):
+            ax.grid(alpha=0.3)
+        top.legend(fontsize="small")
+    fig.suptitle(title)
+    fig.tight_layout()
+    fig.savefig(path, dpi=130)
+    plt.close(fig)
+    return path
