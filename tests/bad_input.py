@@ -164,7 +164,12 @@ def arc_params():
 # Scenarios that came out of a builder or a file --------------------------------------------
 
 def finite_real(v):
-    return isinstance(v, numbers.Real) and not isinstance(v, (bool, np.bool_)) and math.isfinite(float(v))
+    if not isinstance(v, numbers.Real) or isinstance(v, (bool, np.bool_)):
+        return False
+    try:
+        return math.isfinite(float(v))
+    except OverflowError:  # an int beyond the largest float
+        return False
 
 
 def fly_if_short(sc, shorten=False):
