@@ -219,7 +219,7 @@ def test_estimator_choices_are_validated():
             quadarc.simulate(sc.replace(sensing={"estimator": bad}), log=False)
     with pytest.raises(ValueError, match="whole number of control periods"):
         quadarc.simulate(sc.replace(sensing={"estimator": {"latency": 0.0125}}), log=False)
-    assert quadarc.sensing_defaults()["estimator"] is None
+    assert quadarc.sensing_defaults()["estimator"] == "kalman"
 
 
 @settings(max_examples=8, deadline=None, suppress_health_check=[HealthCheck.too_slow])

@@ -69,9 +69,11 @@ crate::param_set! {
         kf: KfConfig = KfConfig::default();
         /// Intervals [start, end) (s) in which no motion-capture frame arrives.
         dropouts: [Option<(f64, f64)>; MAX_DROPOUTS] = [None; MAX_DROPOUTS];
-        /// What the translational estimator assumes, or None (the default, the QBall2's own
-        /// chain) for position from the last frame and velocity by filtered differentiation.
-        estimator: Option<translational::EstimatorConfig> = None;
+        /// What the translational estimator assumes (the default), or None for the QBall2's
+        /// own chain: position from the last frame, velocity by filtered differentiation (kept
+        /// so that the two can be compared).
+        estimator: Option<translational::EstimatorConfig> =
+            Some(translational::EstimatorConfig::default());
     }
 }
 

@@ -77,8 +77,10 @@ fn a_constant_gyro_bias_is_estimated() {
 fn latency_and_frame_rate() {
     // Position ramps at 1 m/s; with 100 Hz frames and 20 ms latency the reported position is the
     // truth 20 ms old, held for 10 ms.
+    // The frames themselves: position from the last one, velocity differentiated.
     let mut cfg = quiet();
     cfg.mocap_latency = 0.02;
+    cfg.estimator = None;
     let mut s = SensorSuite::new(cfg, 1e-3, 9.81, 1).unwrap();
     for k in 0..1000u32 {
         let t = f64::from(k) * 1e-3;
@@ -102,7 +104,11 @@ fn latency_and_frame_rate() {
 
 #[test]
 fn noise_has_the_configured_spread_and_is_reproducible() {
-    let cfg = SensingConfig::default();
+    // The frames' noise, seen without the estimator's smoothing.
+    let cfg = SensingConfig {
+        estimator: None,
+        ..SensingConfig::default()
+    };
     let run = |seed| {
         let mut s = SensorSuite::new(cfg, 1e-3, 9.81, seed).unwrap();
         let st = [0.0; 12];

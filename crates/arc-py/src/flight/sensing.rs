@@ -54,7 +54,7 @@ impl Choice {
 }
 
 impl Default for Choice {
-    /// The default: no estimator (SensingConfig's default).
+    /// The default: SensingConfig's (the estimator, told the frames' noise and latency).
     fn default() -> Self {
         Self {
             estimator: SensingConfig::default().estimator,
@@ -64,9 +64,9 @@ impl Default for Choice {
     }
 }
 
-/// `sensing["estimator"]`: None or "differentiator" (velocity by differentiating the frames,
-/// the default), "kalman" (the translational estimator with its defaults) or a dict of its
-/// parameters.
+/// `sensing["estimator"]`: "kalman" (the translational estimator with its defaults, the
+/// default), a dict of its parameters, or None / "differentiator" (velocity by differentiating
+/// the frames).
 fn estimator_choice(v: &Bound<'_, PyAny>) -> PyResult<Choice> {
     const MSG: &str = "sensing['estimator'] must be None, 'differentiator', 'kalman' or a dict \
                        of estimator parameters (quadarc.estimator_defaults())";
@@ -153,7 +153,10 @@ pub fn sensing_defaults(py: Python<'_>) -> PyResult<Bound<'_, PyDict>> {
         if k == "dropouts" {
             d.set_item(k, Vec::<(f64, f64)>::new())?;
         } else if k == "estimator" {
-            d.set_item(k, py.None())?;
+            match c.estimator {
+                Some(_) => d.set_item(k, "kalman")?,
+                None => d.set_item(k, py.None())?,
+            }
         } else if let Some(v) = sensing_slot(&mut c, k) {
             put_slot(&d, k, v)?;
         }
