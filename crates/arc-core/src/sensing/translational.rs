@@ -66,7 +66,11 @@ crate::param_set! {
         /// Largest normalised innovation squared of a frame (three axes) that is fused.
         nis_gate: f64 = 16.27, Positive, "1";
         /// A frame the gate rejects when none was fused for this long (s) resets the filter.
-        reset_after: f64 = 0.5, Positive, "s";
+        /// Five frames at 100 Hz: well under the controller's `max_frame_age` (0.1 s), so that
+        /// an estimate that has left the frames (a wrong tilt rotating the accelerometer, say)
+        /// restarts from them before the position is declared stale; mocap outliers come
+        /// alone, not five in a row.
+        reset_after: f64 = 0.05, Positive, "s";
     }
 }
 
