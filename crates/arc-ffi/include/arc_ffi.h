@@ -23,8 +23,15 @@
 #include <stdint.h>
 
 // Version of this ABI: bumped whenever a function or a struct layout changes. 2: the
-// translational estimator (`arc_estimator_*`).
-#define ARC_FFI_ABI_VERSION 2
+// translational estimator (`arc_estimator_*`). 3: `ArcGains` grows by the desired-compensation
+// rows (`ks1`..`kn4`, `regressor`).
+#define ARC_FFI_ABI_VERSION 3
+
+// `ArcGains::regressor`: compensation and regressor on the measured states (the paper's ARC).
+#define ARC_REGRESSOR_MEASURED 0.0
+
+// `ArcGains::regressor`: on the desired trajectory and the estimates (desired-compensation ARC).
+#define ARC_REGRESSOR_DESIRED 1.0
 
 // Success. From `arc_controller_step`: a command was computed and written; the status flags
 // say whether a degraded mode produced it (`ARC_FLAG_MEASUREMENT_HELD`,
@@ -172,6 +179,26 @@ typedef struct ArcGains {
   double eps4;
   // Yaw adaptation rate Γ4.
   double gamma4;
+  // Altitude, desired regressor only: linear robust feedback k_s1 (1/s), ≥ 0.
+  double ks1;
+  // Roll, desired regressor only: k_s2 (1/s), ≥ 0.
+  double ks2;
+  // Pitch, desired regressor only: k_s3 (1/s), ≥ 0.
+  double ks3;
+  // Yaw, desired regressor only: k_s4 (1/s), ≥ 0.
+  double ks4;
+  // Altitude, desired regressor only: nonlinear damping k_n1 (1/m), ≥ 0.
+  double kn1;
+  // Roll, desired regressor only: k_n2 (1/rad), ≥ 0.
+  double kn2;
+  // Pitch, desired regressor only: k_n3 (1/rad), ≥ 0.
+  double kn3;
+  // Yaw, desired regressor only: k_n4 (1/rad), ≥ 0.
+  double kn4;
+  // Where model compensation and regressor are evaluated: `ARC_REGRESSOR_MEASURED` (0, the
+  // paper's form) or `ARC_REGRESSOR_DESIRED` (1, desired-compensation ARC,
+  // docs/derivation.md §16); any other value is refused.
+  double regressor;
 } ArcGains;
 
 // The outer position loop (PID on x and y giving desired pitch and roll).

@@ -4,8 +4,18 @@
 use super::*;
 
 /// Version of this ABI: bumped whenever a function or a struct layout changes. 2: the
-/// translational estimator (`arc_estimator_*`).
-pub const ARC_FFI_ABI_VERSION: u32 = 2;
+/// translational estimator (`arc_estimator_*`). 3: `ArcGains` grows by the desired-compensation
+/// rows (`ks1`..`kn4`, `regressor`).
+pub const ARC_FFI_ABI_VERSION: u32 = 3;
+
+/// `ArcGains::regressor`: compensation and regressor on the measured states (the paper's ARC).
+pub const ARC_REGRESSOR_MEASURED: f64 = 0.0;
+const _: () = assert!(
+    ARC_REGRESSOR_MEASURED == arc_core::control::Regressor::Measured.code()
+        && ARC_REGRESSOR_DESIRED == arc_core::control::Regressor::Desired.code()
+);
+/// `ArcGains::regressor`: on the desired trajectory and the estimates (desired-compensation ARC).
+pub const ARC_REGRESSOR_DESIRED: f64 = 1.0;
 
 /// Success. From `arc_controller_step`: a command was computed and written; the status flags
 /// say whether a degraded mode produced it (`ARC_FLAG_MEASUREMENT_HELD`,

@@ -440,12 +440,19 @@ fn gains_and_bounds_are_validated_and_applied() {
 }
 
 /// The paper's scenario for `steps` periods through the C ABI (plant, reference, controller),
-/// and the same through the Rust API; both return every command and the final status.
-fn fly_both(steps: usize) -> (Vec<[f64; 4]>, Vec<[f64; 4]>, ArcStatus, ctl::ArcStatus) {
+/// and the same through the Rust API, ARC with the `regressor` given (`ARC_REGRESSOR_*`); both
+/// return every command and the final status.
+fn fly_both(
+    steps: usize,
+    regressor: f64,
+) -> (Vec<[f64; 4]>, Vec<[f64; 4]>, ArcStatus, ctl::ArcStatus) {
     let mut cmem = block(arc_controller_size());
     let mut pmem = block(arc_plant_size());
     let mut rmem = block(arc_reference_size());
     let c = controller(&mut cmem);
+    let mut gains = default_config().gains;
+    gains.regressor = regressor;
+    assert_eq!(unsafe { arc_controller_set_gains(c, &gains) }, ARC_OK);
     let mut p = core::ptr::null_mut();
     let mut g = core::ptr::null_mut();
     unsafe {
@@ -474,6 +481,9 @@ fn fly_both(steps: usize) -> (Vec<[f64; 4]>, Vec<[f64; 4]>, ArcStatus, ctl::ArcS
     let v = Vehicle::qball2();
     let mut plant = Plant::new(v, 1).unwrap();
     let mut ctrl = ctl::ArcController::for_vehicle(&v).unwrap();
+    let kind = ctl::Regressor::from_code(regressor);
+    ctrl.set_gains(ctl::ArcGains::default().with_regressor(kind))
+        .unwrap();
     let flat = CoreProfile::constant(0.0).unwrap();
     let mut z = flat;
     z.push(Setpoint::Step { at: 1.0, to: 1.0 }).unwrap();
@@ -519,7 +529,7 @@ fn fly_both(steps: usize) -> (Vec<[f64; 4]>, Vec<[f64; 4]>, ArcStatus, ctl::ArcS
 
 #[test]
 fn the_c_abi_flies_the_same_bits_as_the_rust_api() {
-    let (a, b, st, core_st) = fly_both(3_000);
+    let (a, b, st, core_st) = fly_both(3_000, ARC_REGRESSOR_MEASURED);
     assert_eq!(a, b);
     assert_eq!(st, ArcStatus::from_core(&core_st));
     assert_eq!(st.theta_hat, core_st.theta_hat);
@@ -532,10 +542,33 @@ fn the_c_abi_flies_the_same_bits_as_the_rust_api() {
 }
 
 #[test]
+fn the_desired_regressor_is_chosen_through_the_c_abi() {
+    // The constants are the core's codes (checked at compile time in abi.rs) and in the header;
+    // the choice flies the core's desired-compensation ARC bit for bit (and not the measured
+    // one), and a value that is no choice is refused.
+    assert!(HEADER.contains("#define ARC_REGRESSOR_DESIRED 1.0\n"));
+    let (a, b, st, core_st) = fly_both(3_000, ARC_REGRESSOR_DESIRED);
+    assert_eq!(a, b);
+    assert_eq!(st, ArcStatus::from_core(&core_st));
+    assert_ne!(a, fly_both(3_000, ARC_REGRESSOR_MEASURED).0);
+    let mut mem = block(arc_controller_size());
+    let h = controller(&mut mem);
+    for bad in [0.5, 2.0, -1.0, f64::NAN] {
+        let mut g = default_config().gains;
+        g.regressor = bad;
+        assert_eq!(
+            unsafe { arc_controller_set_gains(h, &g) },
+            ARC_ERR_INVALID,
+            "{bad}"
+        );
+    }
+}
+
+#[test]
 fn independent_instances_run_on_different_threads() {
-    let (want, ..) = fly_both(1_500);
+    let (want, ..) = fly_both(1_500, ARC_REGRESSOR_MEASURED);
     let threads: Vec<_> = (0..4)
-        .map(|_| std::thread::spawn(|| fly_both(1_500).0))
+        .map(|_| std::thread::spawn(|| fly_both(1_500, ARC_REGRESSOR_MEASURED).0))
         .collect();
     for t in threads {
         assert_eq!(t.join().unwrap(), want);

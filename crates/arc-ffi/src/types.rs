@@ -57,6 +57,26 @@ pub struct ArcGains {
     pub eps4: f64,
     /// Yaw adaptation rate Γ4.
     pub gamma4: f64,
+    /// Altitude, desired regressor only: linear robust feedback k_s1 (1/s), ≥ 0.
+    pub ks1: f64,
+    /// Roll, desired regressor only: k_s2 (1/s), ≥ 0.
+    pub ks2: f64,
+    /// Pitch, desired regressor only: k_s3 (1/s), ≥ 0.
+    pub ks3: f64,
+    /// Yaw, desired regressor only: k_s4 (1/s), ≥ 0.
+    pub ks4: f64,
+    /// Altitude, desired regressor only: nonlinear damping k_n1 (1/m), ≥ 0.
+    pub kn1: f64,
+    /// Roll, desired regressor only: k_n2 (1/rad), ≥ 0.
+    pub kn2: f64,
+    /// Pitch, desired regressor only: k_n3 (1/rad), ≥ 0.
+    pub kn3: f64,
+    /// Yaw, desired regressor only: k_n4 (1/rad), ≥ 0.
+    pub kn4: f64,
+    /// Where model compensation and regressor are evaluated: `ARC_REGRESSOR_MEASURED` (0, the
+    /// paper's form) or `ARC_REGRESSOR_DESIRED` (1, desired-compensation ARC,
+    /// docs/derivation.md §16); any other value is refused.
+    pub regressor: f64,
 }
 
 /// The outer position loop (PID on x and y giving desired pitch and roll).
