@@ -18,6 +18,12 @@ pub struct Vehicle {
     g: f64,
 }
 
+/// The field an unusable Θ is reported under.
+const THETA_FIELD: &str =
+    "Θ = [ct/mass, ct·arm/Ixx, ct·arm/Iyy, cq/Izz] (from mass, inertia, ct, cq, arm)";
+/// The field an unusable hover command is reported under.
+const HOVER_FIELD: &str = "the hover command mass·g/(4·ct) (from mass, g, ct)";
+
 impl Vehicle {
     /// The QBall2 of the paper's Section IV: m = 1.73 kg, Ixx = Iyy = 0.3 kg m², Izz = 0.4 kg m²,
     /// cT = 12 N, cQ = 0.4 N m, d = 0.2 m, g = 9.81 m/s².
@@ -53,10 +59,11 @@ impl Vehicle {
         };
         // Finite parameters can still give an overflowing Θ (e.g. cT·d near f64::MAX) or a hover
         // thrust that does not exist: the laws divide by both.
+        // Named by what the caller gave, not by the derived quantity alone.
         for t in v.theta() {
-            positive("theta", t)?;
+            positive(THETA_FIELD, t)?;
         }
-        positive("hover_w2", v.hover_w2())?;
+        positive(HOVER_FIELD, v.hover_w2())?;
         Ok(v)
     }
 
@@ -204,7 +211,10 @@ mod tests {
         let i = Vehicle::qball2().inertia();
         assert!(matches!(
             Vehicle::new(1.73, i, 12.0, 0.4, 1.7e308, 9.81),
-            Err(Error::NotFinite { field: "theta", .. })
+            Err(Error::NotFinite {
+                field: THETA_FIELD,
+                ..
+            })
         ));
     }
 

@@ -607,6 +607,11 @@ fn plant_checks() {
             arc_plant_attach_payload(p, 0.1, f64::NAN, 0.0, 0.0),
             ARC_ERR_INVALID
         );
+        // Issue 17: an offset of 1e150 m was taken and the plant then flew NaN.
+        assert_eq!(
+            arc_plant_attach_payload(p, 0.4, 1e150, 0.0, 0.0),
+            ARC_ERR_INVALID
+        );
         let mut s = ArcState::default();
         s.s[2] = 1.0;
         let w = ArcCommands { w: [0.5; 4] };
@@ -674,6 +679,11 @@ fn reference_checks() {
         ARC_ERR_INVALID
     );
     assert_eq!(init(&good, 4.0, -1e-3, &mut mem, &mut g), ARC_ERR_INVALID);
+    // Issue 17: each finite, and ω·dt = 1 in range, but the discretisation is not finite.
+    assert_eq!(
+        init(&good, 1e-300, 1e300, &mut mem, &mut g),
+        ARC_ERR_INVALID
+    );
     assert_eq!(init(&good, 4.0, 1e-3, &mut mem, &mut g), ARC_OK);
     let mut r0 = ArcReference::default();
     let mut r = ArcReference::default();

@@ -52,6 +52,10 @@ pub struct Plant {
 /// is at rounding level well before h = 1 µs for this vehicle.
 pub const MAX_SUBSTEPS: u32 = 1024;
 
+/// Largest linear (m/s²) and angular (rad/s²) acceleration a disturbance or the wind may give
+/// the vehicle: 10⁵ g, far past any airframe, still far from overflowing a step.
+pub const MAX_ACCELERATION: f64 = 1e6;
+
 impl Plant {
     /// A plant for `vehicle` taking `substeps` (1 to [`MAX_SUBSTEPS`]) RK4 steps per call of
     /// [`Plant::step`], with the floor at z = 0, no payload, no disturbance and healthy rotors.
@@ -166,22 +170,57 @@ impl Plant {
         self.ground = on;
     }
 
-    /// Set the external force and torque; every component must be finite.
+    /// Set the external force and torque; every component must be finite, and the
+    /// accelerations they give this vehicle (with its payload) at most [`MAX_ACCELERATION`].
     pub fn set_disturbance(&mut self, d: Disturbance) -> Result<(), Error> {
-        for v in d.force.iter().chain(d.torque.iter()) {
-            finite("disturbance", *v)?;
-        }
+        self.check_load(
+            &d,
+            [
+                "disturbance.force (as this vehicle's acceleration, m/s²)",
+                "disturbance.torque (as this vehicle's angular acceleration, rad/s²)",
+            ],
+        )?;
         self.disturbance = d;
         Ok(())
     }
 
     /// Set the wind's force and moment (kept apart from [`Plant::set_disturbance`] so that a
-    /// wind model and scripted disturbances add up); every component must be finite.
+    /// wind model and scripted disturbances add up), checked as a disturbance is.
     pub fn set_wind(&mut self, d: Disturbance) -> Result<(), Error> {
-        for v in d.force.iter().chain(d.torque.iter()) {
-            finite("wind", *v)?;
-        }
+        self.check_load(
+            &d,
+            [
+                "wind.force (as this vehicle's acceleration, m/s²)",
+                "wind.torque (as this vehicle's angular acceleration, rad/s²)",
+            ],
+        )?;
         self.wind = d;
+        Ok(())
+    }
+
+    /// Finite, and within [`MAX_ACCELERATION`] as linear (|F|/m) and angular (|J⁻¹τ|)
+    /// acceleration: a finite 1e308 N still overflows the state within a step.
+    fn check_load(&self, d: &Disturbance, [force, torque]: [&'static str; 2]) -> Result<(), Error> {
+        for v in d.force.iter() {
+            finite(force, *v)?;
+        }
+        for v in d.torque.iter() {
+            finite(torque, *v)?;
+        }
+        let (f, t) = (d.force, d.torque);
+        for (field, accel) in [
+            (force, f.norm() / self.mass),
+            (torque, (self.inertia_inv * t).norm()),
+        ] {
+            if accel.is_nan() || accel > MAX_ACCELERATION {
+                return Err(Error::OutOfRange {
+                    field,
+                    value: accel,
+                    min: 0.0,
+                    max: MAX_ACCELERATION,
+                });
+            }
+        }
         Ok(())
     }
 

@@ -7,6 +7,10 @@
 use nalgebra::{Matrix3, Vector3};
 
 use crate::error::{finite, non_negative, Error};
+use crate::math::abs;
+
+/// Largest payload offset from the vehicle's centre of mass along any body axis (m).
+pub const MAX_OFFSET: f64 = 1e3;
 
 /// A point mass at a fixed body-frame offset.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -21,6 +25,16 @@ impl Payload {
         let mass = non_negative("payload.mass", mass)?;
         for v in offset {
             finite("payload.offset", v)?;
+            // Farther out, m|r|² swamps the vehicle's inertia beyond what its inverse can
+            // carry in f64 (1e150 m flew NaN); no payload hangs a kilometre away.
+            if abs(v) > MAX_OFFSET {
+                return Err(Error::OutOfRange {
+                    field: "payload.offset",
+                    value: v,
+                    min: -MAX_OFFSET,
+                    max: MAX_OFFSET,
+                });
+            }
         }
         let p = Self {
             mass,

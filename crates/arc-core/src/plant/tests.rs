@@ -275,16 +275,58 @@ fn substeps_split_the_step() {
 }
 
 #[test]
+fn disturbances_beyond_the_acceleration_bound_are_refused_by_name() {
+    // Issue 17: a finite 1e308 N was accepted and the next step overflowed the state.
+    let mut p = Plant::new(QB(), 1).unwrap();
+    let huge = Disturbance {
+        force: Vector3::new(1e308, 0.0, 0.0),
+        torque: Vector3::zeros(),
+    };
+    let e = p.set_disturbance(huge).unwrap_err();
+    assert!(e.to_string().contains("disturbance.force"), "{e}");
+    let spin = Disturbance {
+        force: Vector3::zeros(),
+        torque: Vector3::new(0.0, 0.0, 1e6),
+    };
+    assert!(p
+        .set_wind(spin)
+        .unwrap_err()
+        .to_string()
+        .contains("wind.torque"));
+    // At the bound: accepted, and a step stays finite.
+    let m = p.total_mass();
+    let edge = Disturbance {
+        force: Vector3::new(0.0, MAX_ACCELERATION * m * 0.999, 0.0),
+        torque: Vector3::zeros(),
+    };
+    p.set_disturbance(edge).unwrap();
+    let s = p.step(&airborne(), &[0.5; 4], 1e-3).unwrap();
+    assert!(s.iter().all(|v| v.is_finite()));
+}
+
+#[test]
 fn overflowing_payloads_and_states_are_errors() {
     // Found by fuzzing: finite mass and offset whose inertia overflows, and a finite state that
     // overflows within one step.
     assert!(matches!(
-        Payload::new(1e300, [1e300, 0.0, 0.0]),
+        Payload::new(1e305, [1e3, 0.0, 0.0]),
         Err(Error::NotFinite {
             field: "payload.mass*|payload.offset|^2",
             ..
         })
     ));
+    // Issue 17: an offset of 1e150 m was accepted and the plant then flew NaN.
+    assert!(matches!(
+        Payload::new(0.4, [1e150, 0.0, 0.0]),
+        Err(Error::OutOfRange {
+            field: "payload.offset",
+            ..
+        })
+    ));
+    let mut p = Plant::new(QB(), 1).unwrap();
+    p.attach(Payload::new(0.4, [payload::MAX_OFFSET, 0.0, -payload::MAX_OFFSET]).unwrap());
+    let s = p.step(&airborne(), &[0.5; 4], 1e-3).unwrap();
+    assert!(s.iter().all(|v| v.is_finite()));
     let p = Plant::new(QB(), 1).unwrap();
     let mut s = airborne();
     s[VX] = 1.7e308;

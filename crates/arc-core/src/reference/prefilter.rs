@@ -91,6 +91,16 @@ impl Prefilter {
             nk *= n;
         }
         phi *= exp(-omega * h);
+        // ω and h each finite can still give coefficients that are not: ω = 1e-300 with
+        // h = 1e300 underflows ω⁸ to 0 and overflows hᵏ. Such a filter would yield NaN.
+        let mut coefficients = phi.iter().chain(gamma_u.iter()).chain(gamma_v.iter());
+        let representable = w8 >= f64::MIN_POSITIVE && coefficients.all(|c| c.is_finite());
+        if !representable {
+            return Err(Error::NotFinite {
+                field: "filter_bandwidth with dt (the prefilter's discretisation)",
+                value: omega,
+            });
+        }
         Ok(Self {
             phi,
             gamma_u,
@@ -256,5 +266,23 @@ mod tests {
         assert!(Prefilter::new(0.0, 1e-3).is_err());
         assert!(Prefilter::new(f64::NAN, 1e-3).is_err());
         assert!(Prefilter::new(4.0, 1.0).is_err());
+    }
+
+    #[test]
+    fn refuses_a_bandwidth_and_period_whose_discretisation_is_not_finite() {
+        // ω h = 1 is inside the range, but ω⁸ underflows and hᵏ overflows (issue 17: this
+        // used to be accepted and then yield NaN).
+        let e = Prefilter::new(1e-300, 1e300).unwrap_err();
+        assert!(e.to_string().contains("filter_bandwidth with dt"), "{e}");
+        assert!(Prefilter::new(1e-40, 1e-3).is_err()); // ω⁸ = 1e-320: subnormal
+                                                       // The extremes of ordinary use still build, with finite outputs.
+        for (w, h) in [(1e-3, 1e-4), (1e3, 1e-4), (4.0, 1e-5)] {
+            let mut f = Prefilter::new(w, h).unwrap();
+            f.reset(0.0);
+            for _ in 0..10 {
+                f.update(1.0, 1.0);
+                assert!(f.state().iter().all(|v| v.is_finite()));
+            }
+        }
     }
 }

@@ -173,6 +173,17 @@ impl EventList {
         self.len
     }
 
+    /// The disturbances the events will set, in order.
+    pub fn disturbances(&self) -> impl Iterator<Item = &Disturbance> {
+        self.items
+            .iter()
+            .flatten()
+            .filter_map(|(e, _)| match &e.action {
+                Action::Disturb(d) => Some(d),
+                _ => None,
+            })
+    }
+
     /// True if there are none.
     pub fn is_empty(&self) -> bool {
         self.len == 0
@@ -201,7 +212,8 @@ impl EventList {
                     match e.action {
                         Action::Attach(p) => plant.attach(p),
                         Action::Release => plant.release(),
-                        // Validated on push; cannot fail.
+                        // Finite (push) and within the plant's bound for the bare vehicle,
+                        // the worst case (Flight::new): cannot fail.
                         Action::Disturb(d) => {
                             let _ = plant.set_disturbance(d);
                         }

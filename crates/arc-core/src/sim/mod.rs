@@ -233,6 +233,12 @@ impl<C: Controller> Flight<C> {
             });
         }
         let steps = periods as u64;
+        // A scripted disturbance must be one the plant takes; a payload only adds mass and
+        // inertia, so the vehicle alone is the worst case.
+        let mut bare = Plant::new(*plant.vehicle(), 1)?;
+        for d in events.disturbances() {
+            bare.set_disturbance(*d)?;
+        }
         let theta_box = controller.theta_box();
         Ok(Self {
             plant,

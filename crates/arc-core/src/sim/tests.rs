@@ -106,3 +106,34 @@ fn pid_baseline_on_the_paper_simulation_matches_the_cross_check() {
     assert!(e.theta1_settle_time.is_nan());
     assert!(e.theta1_bias_before.is_nan());
 }
+
+#[test]
+fn a_scripted_disturbance_the_plant_would_refuse_is_refused_with_the_flight() {
+    // Issue 17: a disturbance event is checked against the vehicle alone (a payload only adds
+    // mass and inertia), so that it cannot fail silently when it fires.
+    let v = Vehicle::qball2();
+    let c0 = Profile::constant(0.0).unwrap();
+    let reference = ReferenceGenerator::new([c0; 4], 4.0, 1e-3).unwrap();
+    let build = |force: f64| {
+        let mut events = EventList::new();
+        let d = crate::plant::Disturbance {
+            force: nalgebra::Vector3::new(force, 0.0, 0.0),
+            torque: nalgebra::Vector3::zeros(),
+        };
+        events.push(Event::at(1.0, Action::Disturb(d))).unwrap();
+        let ctrl = ArcController::for_vehicle(&v).unwrap();
+        let plant = Plant::new(v, 1).unwrap();
+        Flight::new(
+            plant,
+            ctrl,
+            reference.clone(),
+            events,
+            [0.0; 12],
+            2.0,
+            MetricsConfig::default(),
+        )
+    };
+    let e = build(1e308).err().unwrap();
+    assert!(e.to_string().contains("disturbance.force"), "{e}");
+    assert!(build(5.0).is_ok());
+}
