@@ -25,7 +25,8 @@ def test_reproduce_writes_figures_and_tables(tmp_path):
                  "paper_simulation_metrics.md", "paper_simulation_metrics.csv", "paper_simulation_metrics.json",
                  "fig6_experiment_z.png", "fig7_experiment_theta1.png", "fig8_experiment_x.png",
                  "experiment_metrics.md", "experiment_metrics.csv", "experiment_metrics.json",
-                 "sensitivity.md", "fig_sensitivity_pid_altitude.png", "report.md"]:
+                 "sensitivity.md", "fig_sensitivity_pid_altitude.png", "noise_study.md", "noise_study.csv",
+                 "fig_noise_study.png", "report.md"]:
         assert (tmp_path / name).stat().st_size > 0, name
     table = json.loads((tmp_path / "paper_simulation_metrics.json").read_text())
     arc = table["ARC (Table I)"]["events"][0]
@@ -34,6 +35,8 @@ def test_reproduce_writes_figures_and_tables(tmp_path):
     exp = json.loads((tmp_path / "experiment_metrics.json").read_text())
     assert set(exp) >= {"ARC", "PID"} and len(exp["ARC"]["events"]) == 2
     assert "ranking" in (tmp_path / "sensitivity.md").read_text()
+    report = (tmp_path / "report.md").read_text()
+    assert "## Motion-capture noise and latency" in report and "ARC, desired regressor" in report
 
 
 def test_run_a_scenario_with_a_payload(tmp_path):
