@@ -186,9 +186,12 @@ def test_a_controller_that_rejects_its_input():
 
 
 def test_a_plant_step_that_fails_is_numerical():
-    sc = hover_flight(events=(Event(At(2.0), Disturb(force=(1e308, 0.0, 0.0))),))
+    # A 1e308 N disturbance is refused where it enters now (tests/test_bad_input_overflow.py);
+    # 1.7e6 N, within the plant's 1e6 m/s² bound for the 1.73 kg vehicle, takes the velocity
+    # past the flight's envelope (1e3 m/s) in the second period after it starts.
+    sc = hover_flight(events=(Event(At(2.0), Disturb(force=(1.7e6, 0.0, 0.0))),))
     r = fly(sc, "numerical")
-    assert r.metrics["outcome_time"] == pytest.approx(2.001, abs=1e-9)
+    assert r.metrics["outcome_time"] == pytest.approx(2.002, abs=1e-9)
 
 
 def test_limits_are_scenario_parameters_validated_where_they_enter():
