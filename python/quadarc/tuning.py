@@ -6,19 +6,24 @@ by the same procedure on the nominal vehicle without payload:
 
 - flights: the paper's experiment (``scenarios.paper_experiment``) with ``payload=0`` and its
   QBall2-like sensing with the translational estimator on (``TUNING_SENSING``), once per noise
-  seed of ``SEEDS``; every figure below is the mean over those flights;
-- cost: RMS(x − x_d) + RMS(y − y_d) + RMS(z − z_d) over the flight (m), against the filtered
-  reference;
+  seed of ``SEEDS``;
+- cost of such a flight: RMS(x − x_d) + RMS(y − y_d) + RMS(z − z_d) over the flight (m), against
+  the filtered reference, plus the penalties below;
 - effort bound: the RMS command rate (metric ``command_rate_rms``, 1/s) may not exceed 1.2 times
-  what ARC with its Table I gains and the default outer loop uses on the same flight, the same
+  what ARC with its Table I gains and the default outer loop uses on the same flights, the same
   bound for both, so neither buys tracking with more actuator activity than the other allows;
   rotor saturation for at most 50 ms in all (a single control period at 0 during the landing
   must not make the cost jump); the bounds enter as the penalty 10·max(0, rate/bound − 1) +
-  10·max(0, saturation_time − 0.05 s); a diverged flight costs 1000;
-- robustness: the same flights with harsher frames (``ROBUSTNESS_SENSING``: 2 mm of noise at
-  10 ms, 1 mm at 50 ms), each seed; their tracking does not count, but the fraction of them whose
-  outcome is not ``ok`` adds 1000 × that fraction. Without it the search, seeing only the
-  default 0.2 mm, drives the PID to gains (altitude pole 20 rad/s) that fly away at 1 mm;
+  10·max(0, saturation_time − 0.05 s); a flight whose outcome is not ``ok`` costs 1000;
+- robustness flights: the experiment as flown, with its 0.4 kg payload, at harsher frames than
+  the comparison claims to cover, with a margin of 1.5 (``ROBUSTNESS_SENSING``: 3 mm of noise at
+  10 ms and 1.5 mm at 50 ms, against the claims' 2 mm and 1 mm), on the seeds
+  ``ROBUSTNESS_SEEDS``. Their tracking does not count; the effort bound (ARC's rate × 1.2 in each
+  condition), the saturation allowance and the outcome do, with the same penalties. Without them
+  the search, seeing 0.2 mm filtered, drives the PID to gains that fly away at 1 mm; without
+  the margin, to gains that hold on the seeds tried and fail on others (docs/experiment.md);
+- an evaluation: the mean cost of the tuning flights plus the robustness flights' penalties
+  summed and divided by ``len(SEEDS)``;
 - parametrisation by pole locations, in log space: the outer loop by its triple pole λ_xy
   (kp = 3λ²/g, ki = λ³/g, kd = 3λ/g, the core's rule for its defaults, from
   ``quadarc._core.outer_triple_pole``); the PID's altitude loop by its triple pole λ_z
@@ -27,11 +32,8 @@ by the same procedure on the nominal vehicle without payload:
   pole, at most 40 evaluations per free parameter, restarted from its result while a restart
   gains more than 0.1 % (at most 4 restarts).
 
-``quadarc tune`` runs it and writes the result. The committed gains,
-python/quadarc/data/tuned_gains.json, which ``paper_experiment`` uses, are still those of the
-procedure as it was before the estimator (one seed, the differentiator, the default simplex):
-this procedure's result flies the PID away at 1–2 mm of noise on seeds outside ``SEEDS``
-(docs/experiment.md), so it is not adopted.
+``quadarc tune`` runs it and writes the result; the committed result is
+python/quadarc/data/tuned_gains.json, which ``paper_experiment`` uses.
 """
 
 from __future__ import annotations
@@ -81,13 +83,20 @@ SEEDS = (0, 1, 2)
 #: The tuning flights' sensing over the QBall2-like defaults: the translational estimator on.
 TUNING_SENSING: dict[str, Any] = {"estimator": "kalman"}
 
-#: Motion-capture (noise m, latency s) of the robustness flights: the harsher frames the
-#: comparison claims to cover (docs/experiment.md). Gains that do not fly them are refused.
-ROBUSTNESS_SENSING = ((2e-3, 0.01), (1e-3, 0.05))
+#: Motion-capture (noise m, latency s) of the robustness flights: 1.5 × the harshest frames the
+#: comparison claims to cover (2 mm at 10 ms, 1 mm at 50 ms; docs/experiment.md).
+ROBUSTNESS_SENSING = ((3e-3, 0.01), (1.5e-3, 0.05))
+
+#: Noise seeds of the robustness flights.
+ROBUSTNESS_SEEDS = tuple(range(6))
+
+#: The robustness flights' payload (kg): the experiment's.
+ROBUSTNESS_PAYLOAD = 0.4
 
 
-def _fly(controller: str, params: Mapping[str, float], seed: int, **sensing: float) -> dict[str, Any]:
-    sc = paper_experiment(controller=controller, payload=0.0, seed=seed, tuned=False,
+def _fly(controller: str, params: Mapping[str, float], seed: int, payload: float = 0.0,
+         **sensing: float) -> dict[str, Any]:
+    sc = paper_experiment(controller=controller, payload=payload, seed=seed, tuned=False,
                           sensing={**TUNING_SENSING, **sensing}, **params)
     return simulate(sc, log=False, warn=False).metrics
 
@@ -97,11 +106,16 @@ def _flight_metrics(controller: str, params: Mapping[str, float]) -> list[dict[s
     return [_fly(controller, params, s) for s in SEEDS]
 
 
+def _robustness_metrics(controller: str, params: Mapping[str, float]) -> list[list[dict[str, Any]]]:
+    """The metrics of the robustness flights, per condition of ``ROBUSTNESS_SENSING`` one per
+    seed of ``ROBUSTNESS_SEEDS``."""
+    return [[_fly(controller, params, s, ROBUSTNESS_PAYLOAD, mocap_position_noise=n, mocap_latency=lat)
+             for s in ROBUSTNESS_SEEDS] for n, lat in ROBUSTNESS_SENSING]
+
+
 def robustness_failures(controller: str, params: Mapping[str, float]) -> float:
-    """The fraction of the robustness flights (``ROBUSTNESS_SENSING`` × ``SEEDS``) whose
-    outcome is not ``ok``."""
-    outcomes = [_fly(controller, params, s, mocap_position_noise=n, mocap_latency=lat)["outcome"]
-                for n, lat in ROBUSTNESS_SENSING for s in SEEDS]
+    """The fraction of the robustness flights whose outcome is not ``ok``."""
+    outcomes = [m["outcome"] for ms in _robustness_metrics(controller, params) for m in ms]
     return sum(o != "ok" for o in outcomes) / len(outcomes)
 
 
@@ -112,8 +126,8 @@ def _mean(xs: list[float]) -> float:
 #: Rotor saturation (s) the tuning flight may show without penalty.
 SATURATION_ALLOWANCE = 0.05
 
-#: The cost of gains all of whose robustness flights fail (that of a diverged flight).
-ROBUSTNESS_PENALTY = 1000.0
+#: The cost of a flight whose outcome is not ok.
+FAILED_FLIGHT = 1000.0
 
 #: Nelder–Mead's evaluations per free parameter and run, at most.
 MAX_EVALUATIONS = 40
@@ -130,29 +144,47 @@ RESTART_GAIN = 1e-3
 EFFORT_MARGIN = 1.2
 
 
-def effort_bound() -> float:
-    """1.2 × the mean RMS command rate of ARC (Table I, default outer loop) on the tuning flights."""
-    return EFFORT_MARGIN * _mean([m["command_rate_rms"] for m in _flight_metrics("arc", {})])
+def effort_bounds() -> tuple[float, list[float]]:
+    """1.2 × the mean RMS command rate of ARC (Table I, default outer loop): on the tuning
+    flights, and in each robustness condition."""
+    nominal = EFFORT_MARGIN * _mean([m["command_rate_rms"] for m in _flight_metrics("arc", {})])
+    robust = [EFFORT_MARGIN * _mean([m["command_rate_rms"] for m in ms]) for ms in _robustness_metrics("arc", {})]
+    return nominal, robust
 
 
-def cost(metrics: Mapping[str, Any], bound: float) -> float:
-    """The tuning cost of one flight (see the module docstring); an evaluation is its mean."""
-    if metrics["diverged"]:
-        return 1000.0
-    rms = metrics["rms_error"]
-    j = rms["x"] + rms["y"] + rms["z"]
-    j += 10.0 * max(0.0, metrics["command_rate_rms"] / bound - 1.0)
+def penalty(metrics: Mapping[str, Any], bound: float) -> float:
+    """The effort and saturation penalties of one flight, or FAILED_FLIGHT if its outcome is not
+    ok (see the module docstring)."""
+    if metrics["outcome"] != "ok":
+        return FAILED_FLIGHT
+    j = 10.0 * max(0.0, metrics["command_rate_rms"] / bound - 1.0)
     j += 10.0 * max(0.0, metrics["saturation_time"] - SATURATION_ALLOWANCE)
     return float(j)
 
 
-def _optimise(controller: str, to_params: Callable[..., dict[str, float]], x0: list[float], bound: float) -> dict[str, Any]:
+def cost(metrics: Mapping[str, Any], bound: float) -> float:
+    """The cost of one tuning flight: its tracking error plus its penalties."""
+    if metrics["outcome"] != "ok":
+        return FAILED_FLIGHT
+    rms = metrics["rms_error"]
+    return float(rms["x"] + rms["y"] + rms["z"] + penalty(metrics, bound))
+
+
+def evaluate(controller: str, params: Mapping[str, float], bounds: tuple[float, list[float]]) -> float:
+    """One evaluation of the search: the mean cost of the tuning flights plus the robustness
+    flights' penalties, summed and divided by len(SEEDS)."""
+    nominal, robust = bounds
+    j = _mean([cost(m, nominal) for m in _flight_metrics(controller, params)])
+    pen = sum(penalty(m, b) for ms, b in zip(_robustness_metrics(controller, params), robust) for m in ms)
+    return j + pen / len(SEEDS)
+
+
+def _optimise(controller: str, to_params: Callable[..., dict[str, float]], x0: list[float],
+              bounds: tuple[float, list[float]]) -> dict[str, Any]:
     from scipy.optimize import minimize
 
     def f(logx: np.ndarray) -> float:
-        params = to_params(*np.exp(logx))
-        j = _mean([cost(m, bound) for m in _flight_metrics(controller, params)])
-        return j + ROBUSTNESS_PENALTY * robustness_failures(controller, params)
+        return evaluate(controller, to_params(*np.exp(logx)), bounds)
 
     # The first simplex spans a factor SIMPLEX_STEP in every pole: scipy's default (5 % of each
     # coordinate) is a factor 1.002 for a log-pole near 0, λ near 1, and the search then stalls
@@ -176,29 +208,32 @@ def _optimise(controller: str, to_params: Callable[..., dict[str, float]], x0: l
     return {
         "poles": poles,
         "params": params,
-        "cost": _mean([cost(m, bound) for m in ms]),
+        "cost": fx,
         "cost_at_defaults": float(f(np.log(x0))),
         "rms_error": {k: _mean([m["rms_error"][k] for m in ms]) for k in ms[0]["rms_error"]},
         "command_rate_rms": _mean([m["command_rate_rms"] for m in ms]),
         "saturation_time": _mean([m["saturation_time"] for m in ms]),
         "robustness_failures": robustness_failures(controller, params),
         "evaluations": evaluations,
-        "flights": evaluations * len(SEEDS) * (1 + len(ROBUSTNESS_SENSING)),
+        "flights": evaluations * (len(SEEDS) + len(ROBUSTNESS_SENSING) * len(ROBUSTNESS_SEEDS)),
     }
 
 
 def tune() -> dict[str, Any]:
     """Run the procedure for both controllers; returns what ``tuned_gains()`` reads."""
-    bound = effort_bound()
+    bounds = effort_bounds()
     x0 = _defaults()
     return {
         "procedure": __doc__.strip().splitlines()[0],
         "command": "quadarc tune --out python/quadarc/data/tuned_gains.json",
-        "effort_bound_command_rate_rms": bound,
+        "effort_bound_command_rate_rms": bounds[0],
+        "robustness_effort_bounds": bounds[1],
         "seeds": list(SEEDS),
         "robustness_sensing": [list(c) for c in ROBUSTNESS_SENSING],
-        "arc": _optimise("arc", arc_outer_params, x0["arc"], bound),
-        "pid": _optimise("pid", pid_params, x0["pid"], bound),
+        "robustness_seeds": list(ROBUSTNESS_SEEDS),
+        "robustness_payload": ROBUSTNESS_PAYLOAD,
+        "arc": _optimise("arc", arc_outer_params, x0["arc"], bounds),
+        "pid": _optimise("pid", pid_params, x0["pid"], bounds),
     }
 
 
