@@ -183,3 +183,37 @@ def fly_if_short(sc, shorten=False):
     if finite_real(d) and finite_real(dt) and 0 < float(d) <= 2.0 and float(dt) >= 2e-4:
         return outcome(quadarc.simulate, sc, log=False)
     return outcome(sc.to_spec)
+
+
+# Numbers that are user objects ----------------------------------------------------------------
+
+class InterruptingFloat:
+    """A number whose ``__float__`` is interrupted (Ctrl-C while converting): the
+    KeyboardInterrupt must reach the caller, not become a TypeError."""
+
+    def __float__(self):
+        raise KeyboardInterrupt
+
+
+class InterruptingIndex:
+    """An integer whose ``__index__`` is interrupted."""
+
+    def __index__(self):
+        raise KeyboardInterrupt
+
+
+class FailingFloat:
+    """A number whose ``__float__`` fails: a conversion failure, so a TypeError naming the argument."""
+
+    def __float__(self):
+        raise ValueError("no float here")
+
+
+class FloatLike:
+    """Any object with ``__float__`` is a real number (the rule of quadarc._core and quadarc._checks)."""
+
+    def __init__(self, x):
+        self.x = x
+
+    def __float__(self):
+        return float(self.x)

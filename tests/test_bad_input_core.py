@@ -9,7 +9,8 @@ from hypothesis import given
 from hypothesis import strategies as st
 
 import quadarc
-from bad_input import QBALL2, arc_params, junk, mostly, number, outcome, raises_naming, rows, vector
+from bad_input import (QBALL2, FailingFloat, FloatLike, InterruptingFloat, InterruptingIndex, arc_params, junk, mostly, number,
+                       outcome, raises_naming, rows, vector)
 
 HOVER = quadarc.hover_command(QBALL2)
 
@@ -279,3 +280,24 @@ def test_outer_triple_pole_errors_name_the_argument():
     for pole in ("1.5", None, True, [1.5]):
         raises_naming(TypeError, f, pole, names="pole")
     raises_naming(TypeError, f, 1.5, "qball2", names="vehicle")
+
+
+# Issue 17, the second pass: an interrupted conversion is an interrupt -------------------------
+
+@pytest.mark.parametrize("call", [
+    lambda: quadarc.ArcController(QBALL2, k1=InterruptingFloat()),
+    lambda: quadarc.Vehicle(**{**VEHICLE_KW, "mass": InterruptingFloat()}),
+    lambda: QBALL2.replace(arm=InterruptingFloat()),
+    lambda: quadarc.Payload(InterruptingFloat()),
+    lambda: quadarc.Plant(QBALL2).step(np.zeros(12), [HOVER] * 4, InterruptingFloat()),
+    lambda: quadarc.Plant(QBALL2, substeps=InterruptingIndex()),
+], ids=["gain", "vehicle", "replace", "payload", "dt", "substeps"])
+def test_a_keyboard_interrupt_in_a_conversion_propagates(call):
+    with pytest.raises(KeyboardInterrupt):
+        call()
+
+
+def test_objects_with_float_are_numbers_and_failing_ones_type_errors():
+    assert quadarc.ArcController(QBALL2, k1=FloatLike(2.0)).config["k1"] == 2.0
+    raises_naming(TypeError, quadarc.ArcController, QBALL2, k1=FailingFloat(), names="k1")
+    raises_naming(TypeError, quadarc.Plant, QBALL2, substeps=FailingFloat(), names="substeps")

@@ -9,7 +9,8 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 import quadarc
-from bad_input import QBALL2, SHORT, arc_params, junk, mostly, number, outcome, raises_naming, vector
+from bad_input import (QBALL2, SHORT, FailingFloat, FloatLike, InterruptingFloat, InterruptingIndex, arc_params, junk, mostly,
+                       number, outcome, raises_naming, vector)
 from quadarc import (
     AltitudeAbove,
     At,
@@ -164,3 +165,27 @@ def test_simulate_arguments_and_huge_logs():
 def test_scenario_keys_are_checked():
     raises_naming(TypeError, short().replace, bogus=1, names="bogus")
     raises_naming(TypeError, quadarc.simulate, short().with_params(k3=1.0), names="k3")
+
+
+# Issue 17, the second pass: an interrupted conversion is an interrupt -------------------------
+
+@pytest.mark.parametrize("fields", [
+    {"duration": InterruptingFloat()},
+    {"dt": InterruptingFloat()},
+    {"initial_state": [InterruptingFloat()] + [0.0] * 11},
+    {"controller_params": {"k2": InterruptingFloat()}},
+    {"sensing": {"mocap_rate": InterruptingFloat()}},
+    {"events": (Event(At(InterruptingFloat()), ReleasePayload()),)},
+    {"substeps": InterruptingIndex()},
+], ids=["duration", "dt", "initial_state", "controller_params", "sensing", "event", "substeps"])
+def test_a_keyboard_interrupt_in_a_conversion_propagates(fields):
+    with pytest.raises(KeyboardInterrupt):
+        quadarc.simulate(Scenario(**{"duration": SHORT, **fields}), log=False)
+
+
+def test_a_scenario_takes_objects_with_float_as_numbers():
+    r = quadarc.simulate(Scenario(duration=FloatLike(SHORT), controller_params={"k2": FloatLike(3.0)}), log=False)
+    assert r.metrics["outcome"] == "ok"
+    raises_naming(TypeError, quadarc.simulate, Scenario(duration=FailingFloat()), names="duration")
+    raises_naming(TypeError, quadarc.simulate, Scenario(duration=np.array([SHORT])), names="duration")
+    raises_naming(TypeError, quadarc.simulate, Scenario(duration=1 + 0j), names="duration")

@@ -7,6 +7,7 @@ from __future__ import annotations
 
 import math
 import numbers
+import operator
 from typing import Any, Mapping, Sequence
 
 import numpy as np
@@ -22,13 +23,22 @@ def is_bool(v: Any) -> bool:
 
 
 def real(v: Any, name: str) -> float:
-    """A real number (int or float, numpy's included; not bool) as a float."""
-    if is_bool(v) or not isinstance(v, numbers.Real):
+    """A real number as a float, by the core's rule (quadarc._core's converters): an int or a
+    float, numpy's scalars and 0-d arrays of real dtype included, or any other object with
+    ``__float__`` (Fraction, Decimal); not a bool, a str, bytes, a complex or an array of one or
+    more dimensions (a TypeError). A value too large for a float is a ParameterError. An
+    exception that the object's ``__float__`` raises other than a TypeError, ValueError or
+    ArithmeticError (KeyboardInterrupt above all) propagates unchanged."""
+    if (is_bool(v) or isinstance(v, (str, bytes, complex, np.complexfloating))
+            or (isinstance(v, np.ndarray) and (v.ndim != 0 or v.dtype.kind not in "fiu"))
+            or not hasattr(type(v), "__float__")):
         raise TypeError(f"{name} must be a number, got {type(v).__name__}")
     try:
         return float(v)
     except OverflowError:
-        raise ParameterError(f"{name} must be a finite number, got an integer too large for a float") from None
+        raise ParameterError(f"{name} must be a finite number, got a number too large for a float") from None
+    except (TypeError, ValueError, ArithmeticError) as e:
+        raise TypeError(f"{name} must be a number, got {type(v).__name__} ({type(e).__name__}: {e})") from None
 
 
 def positive(v: Any, name: str) -> float:
@@ -40,12 +50,19 @@ def positive(v: Any, name: str) -> float:
 
 
 def integer(v: Any, name: str, lo: int, hi: int) -> int:
-    """An integer (numpy's included; not bool) in [lo, hi]."""
-    if is_bool(v) or not isinstance(v, numbers.Integral):
+    """An integer in [lo, hi], by the core's rule: anything with ``__index__`` (int, numpy's
+    integers; not bool, not float, not an array of one or more dimensions). An exception that
+    the object's ``__index__`` raises other than a TypeError (KeyboardInterrupt above all)
+    propagates unchanged."""
+    if is_bool(v) or (isinstance(v, np.ndarray) and v.ndim != 0):
         raise TypeError(f"{name} must be an integer, got {type(v).__name__}")
-    if not lo <= int(v) <= hi:
+    try:
+        n = operator.index(v)
+    except TypeError:
+        raise TypeError(f"{name} must be an integer, got {type(v).__name__}") from None
+    if not lo <= n <= hi:
         raise ParameterError(f"{name} must be an integer in [{lo}, {hi}], got {v!r}")
-    return int(v)
+    return n
 
 
 def flag(v: Any, name: str) -> bool:

@@ -9,12 +9,16 @@
 //! Scalars: a real number is an int or a float (numpy scalars and 0-d arrays included, and
 //! anything with `__float__` such as Fraction or Decimal); bool, str, bytes, complex, None,
 //! arrays of one or more dimensions and other objects are TypeErrors naming the argument; an int
-//! too large for a float is a ParameterError. pyo3's own conversion errors name the argument only
+//! too large for a float is a ParameterError. An exception other than a TypeError, ValueError or
+//! ArithmeticError raised by the object's own `__float__` or `__index__` (KeyboardInterrupt
+//! above all) propagates unchanged. pyo3's own conversion errors name the argument only
 //! in a note ("while processing 'mass'"), hence these converters, used with
 //! `#[pyo3(from_py_with = ...)]` through the `arg_*` functions below.
 
 use numpy::{PyArrayDyn, PyArrayMethods, PyUntypedArray, PyUntypedArrayMethods};
-use pyo3::exceptions::{PyMemoryError, PyTypeError};
+use pyo3::exceptions::{
+    PyArithmeticError, PyAttributeError, PyMemoryError, PyTypeError, PyValueError,
+};
 use pyo3::prelude::*;
 use pyo3::types::{PyAnyMethods, PyBytes, PyComplex, PyInt, PyString};
 
@@ -42,6 +46,16 @@ fn is_complex(obj: &Bound<'_, PyAny>) -> bool {
             .and_then(|np| np.getattr("complexfloating"))
             .and_then(|t| obj.is_instance(&t))
             .unwrap_or(false)
+}
+
+/// Whether `e`, raised while converting a value, says that the value does not convert (a
+/// TypeError, ValueError or ArithmeticError such as OverflowError). Anything else raised by a
+/// user's `__float__` or `__index__` (KeyboardInterrupt, MemoryError, SystemExit, ...) is the
+/// caller's to see and is re-raised as it is.
+fn conversion_failure(py: Python<'_>, e: &PyErr) -> bool {
+    e.is_instance_of::<PyTypeError>(py)
+        || e.is_instance_of::<PyValueError>(py)
+        || e.is_instance_of::<PyArithmeticError>(py)
 }
 
 /// A real number from `obj` (see the module's doc); errors name `name`.
@@ -76,6 +90,7 @@ pub fn real(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<f64> {
     }
     match obj.extract::<f64>() {
         Ok(v) => Ok(v),
+        Err(e) if !conversion_failure(obj.py(), &e) => Err(e),
         Err(_) if obj.is_instance_of::<PyInt>() => Err(ParameterError::new_err(format!(
             "{name} must be a finite number, got an integer too large for a float"
         ))),
@@ -99,8 +114,12 @@ pub fn integer(obj: &Bound<'_, PyAny>, name: &str, lo: i64, hi: i64) -> PyResult
         )));
     }
     // __index__: Python ints and numpy integers, not floats.
-    let index = obj.call_method0("__index__").map_err(|_| {
-        PyTypeError::new_err(format!("{name} must be an integer, got {}", type_name(obj)))
+    let index = obj.call_method0("__index__").map_err(|e| {
+        if conversion_failure(obj.py(), &e) || e.is_instance_of::<PyAttributeError>(obj.py()) {
+            PyTypeError::new_err(format!("{name} must be an integer, got {}", type_name(obj)))
+        } else {
+            e
+        }
     })?;
     let v: i64 = index.extract().map_err(|_| range())?;
     if v < lo || v > hi {
