@@ -4,12 +4,14 @@ import math
 import subprocess
 import sys
 
+import numpy as np
+
 import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 import quadarc
-from bad_input import FEW, SHORT, junk, mostly, outcome
+from bad_input import FEW, SHORT, junk, mostly, outcome, raises_naming
 from quadarc import Scenario
 
 
@@ -56,3 +58,39 @@ def test_sweep_with_a_log_larger_than_memory():
             "except ValueError as e:\n    print('ValueError', e)\n")
     p = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
     assert p.returncode == 0 and "ValueError" in p.stdout, p.stderr[-500:]
+
+
+# Issue 17, the second pass: numpy integers and huge ones for threads -------------------------
+
+@pytest.mark.parametrize("threads", [np.int64(2), np.int32(1), np.uint8(2), np.array(1)])
+def test_threads_may_be_numpy_integers(threads):
+    r = quadarc.sweep(Scenario(duration=SHORT), {"seed": [0, 1]}, threads=threads, progress=False)
+    assert len(r) == 2
+    spec = Scenario(duration=SHORT).to_spec()
+    assert len(quadarc._core.sweep([spec], threads=threads)) == 1
+
+
+@pytest.mark.parametrize("threads", [2**70, -(2**70), np.uint64(2**63), quadarc._core.MAX_THREADS + 1, 0, -1])
+def test_threads_beyond_the_bound_say_it(threads):
+    bound = str(quadarc._core.MAX_THREADS)
+    raises_naming(ValueError, quadarc.sweep, Scenario(duration=SHORT), {"seed": [0]}, threads=threads, progress=False,
+                  names=["threads", bound])
+    if threads != 0:  # 0 is one thread per core in the core
+        raises_naming(ValueError, quadarc._core.sweep, [Scenario(duration=SHORT).to_spec()], threads=threads,
+                      names=["threads", bound])
+
+
+@pytest.mark.parametrize("threads", [1.0, "2", True, np.float64(2.0), np.zeros(2, dtype=int)])
+def test_threads_that_are_not_integers_are_refused(threads):
+    raises_naming(ValueError, quadarc.sweep, Scenario(duration=SHORT), {"seed": [0]}, threads=threads, progress=False,
+                  names="threads")
+    with pytest.raises(TypeError, match="threads"):
+        quadarc._core.sweep([Scenario(duration=SHORT).to_spec()], threads=threads)
+
+
+def test_task_size_may_be_a_numpy_integer():
+    from concurrent.futures import ThreadPoolExecutor
+
+    with ThreadPoolExecutor(1) as ex:
+        r = quadarc.sweep(Scenario(duration=SHORT), {"seed": [0, 1]}, executor=ex, task_size=np.int64(1), progress=False)
+    assert len(r) == 2

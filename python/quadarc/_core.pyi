@@ -1,6 +1,6 @@
 """Type stubs of the compiled extension quadarc._core (checked by mypy.stubtest)."""
 
-from typing import Callable, final
+from typing import Callable, SupportsIndex, final
 
 import numpy as np
 import numpy.typing as npt
@@ -148,6 +148,6 @@ def fly(spec: dict[str, object], log: bool = True) -> dict[str, object]: ...
 def sweep(
     specs: list[dict[str, object]],
     log: bool = False,
-    threads: int | None = None,
+    threads: SupportsIndex | None = None,
     progress: Callable[[int], object] | None = None,
 ) -> list[dict[str, object]]: ...

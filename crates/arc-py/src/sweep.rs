@@ -18,6 +18,7 @@ use rayon::prelude::*;
 
 use arc_core::sim::metrics::Metrics;
 
+use crate::arrays::integer;
 use crate::flight::{check_fits, log_size, metrics_dict, parse_spec, FlightSpec, Log};
 
 /// Control periods flown between two looks at the stop flag (about 0.3 ms of work).
@@ -27,6 +28,27 @@ const SLICE: u64 = 1000;
 pub const MAX_THREADS: usize = 256;
 /// How often the calling thread checks for signals and reports progress.
 const POLL: Duration = Duration::from_millis(25);
+
+/// `threads`: None, or an integer (a Python int, a numpy integer: anything with `__index__`) in
+/// [0, MAX_THREADS], 0 meaning one per core; beyond the bound a ParameterError that says it,
+/// whatever the size of the integer (not an OverflowError).
+fn arg_threads(obj: &Bound<'_, PyAny>) -> PyResult<Option<usize>> {
+    if obj.is_none() {
+        return Ok(None);
+    }
+    let n = integer(obj, "threads", 0, i64::MAX).map_err(|e| {
+        if e.is_instance_of::<crate::errors::ParameterError>(obj.py()) {
+            crate::errors::ParameterError::new_err(format!(
+                "threads must be an integer in [0, {MAX_THREADS}] (0: one per core), got {}",
+                obj.repr().map(|r| r.to_string()).unwrap_or_default()
+            ))
+        } else {
+            e
+        }
+    })?;
+    // Beyond i64 was refused above; the bound is checked where the pool is built.
+    Ok(Some(usize::try_from(n).unwrap_or(usize::MAX)))
+}
 
 /// Fly one parsed spec into its log (reserved beforehand, if any); `None` if stopped before
 /// the end.
@@ -58,7 +80,7 @@ pub fn sweep<'py>(
     py: Python<'py>,
     specs: &Bound<'py, PyList>,
     log: bool,
-    threads: Option<usize>,
+    #[pyo3(from_py_with = arg_threads)] threads: Option<usize>,
     progress: Option<Py<PyAny>>,
 ) -> PyResult<Bound<'py, PyList>> {
     // The same exception type, with the flight named.

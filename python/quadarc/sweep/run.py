@@ -5,7 +5,8 @@ from __future__ import annotations
 
 import itertools
 import math
-from typing import Any, Iterable, Mapping, Sequence, Union
+import operator
+from typing import Any, Iterable, Mapping, Sequence, SupportsIndex, Union
 
 import numpy as np
 
@@ -26,15 +27,29 @@ BATCH = 1024
 TASK_SIZE = 256
 
 
+def _count(v: Any, name: str, what: str, hi: int | None) -> int:
+    """A count as a plain int: any integer (Python's, numpy's: operator.index; not a bool, not a
+    float) in [1, hi]; a ValueError that says ``what`` otherwise, however large the integer."""
+    if isinstance(v, (bool, np.bool_)):
+        raise ValueError(f"{name} must be {what}, got {v!r}")
+    try:
+        n = operator.index(v)
+    except TypeError:
+        raise ValueError(f"{name} must be {what}, got {v!r}") from None
+    if n < 1 or (hi is not None and n > hi):
+        raise ValueError(f"{name} must be {what}, got {n}")
+    return n
+
+
 def sweep(
     base: Union[str, Scenario, Sequence[Scenario]] = "paper-simulation",
     grid: Mapping[str, Any] | None = None,
     *,
     log: bool = False,
     record_every: int = 1,
-    threads: int | None = None,
+    threads: SupportsIndex | None = None,
     executor: Any = None,
-    task_size: int | None = None,
+    task_size: SupportsIndex | None = None,
     progress: Progress = None,
 ) -> SweepResult:
     """Fly many flights in parallel and gather their metrics in a table.
@@ -47,7 +62,8 @@ def sweep(
     (``controller``, ``seed``, ``duration``, ...); any other key is a ValueError.
 
     ``log=True`` keeps every flight's log, decimated by ``record_every`` (mind the memory: a
-    30 s log is about 14 MB). ``threads``: threads of the local pool (default one per core);
+    30 s log is about 14 MB). ``threads``: threads of the local pool (any integer, numpy's
+    included, in [1, MAX_THREADS]; default one per core);
     with an ``executor``, threads per task (default 1, one thread per worker). ``executor``: a
     ``dask.distributed.Client`` or a ``concurrent.futures`` executor; each task flies
     ``task_size`` flights (default 256). ``progress``: None (a bar on stderr for long sweeps
@@ -63,10 +79,8 @@ def sweep(
         )
     if not isinstance(log, bool):
         raise TypeError(f"log must be a bool, got {type(log).__name__}")
-    if threads is not None and (not isinstance(threads, int) or isinstance(threads, bool) or not 1 <= threads <= MAX_THREADS):
-        raise ValueError(f"threads must be an integer in [1, {MAX_THREADS}], got {threads!r}")
-    if task_size is not None and (not isinstance(task_size, int) or isinstance(task_size, bool) or task_size < 1):
-        raise ValueError(f"task_size must be an integer >= 1, got {task_size!r}")
+    n_threads = None if threads is None else _count(threads, "threads", f"an integer in [1, {MAX_THREADS}]", MAX_THREADS)
+    n_task = None if task_size is None else _count(task_size, "task_size", "an integer >= 1", None)
 
     params: dict[str, np.ndarray]
     if isinstance(base, (str, Scenario)):
@@ -106,10 +120,10 @@ def sweep(
             batch = list(itertools.islice(specs, BATCH))
             offset = done
             cb = (lambda n: report(offset + n, total)) if report is not None else None
-            take(run_batch(batch, log, threads, cb))
+            take(run_batch(batch, log, n_threads, cb))
             done += len(batch)
     else:
-        run_on(executor, specs, total, task_size or TASK_SIZE, log, threads or 1, report, take)
+        run_on(executor, specs, total, n_task or TASK_SIZE, log, n_threads or 1, report, take)
     if report is not None and total == 0:
         report(0, 0)
 
