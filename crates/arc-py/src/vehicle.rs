@@ -3,6 +3,7 @@
 use numpy::PyArray2;
 use pyo3::exceptions::PyTypeError;
 use pyo3::prelude::*;
+use pyo3::types::{PyDict, PyTuple};
 
 use crate::arrays::{
     arg_arm, arg_cq, arg_ct, arg_g, arg_mass, matrix3, opt_arm, opt_cq, opt_ct, opt_g, opt_mass,
@@ -61,6 +62,13 @@ fn checked(v: arc_core::Vehicle) -> PyResult<PyVehicle> {
     }
     Ok(PyVehicle { inner: v })
 }
+
+/// What `__reduce__` returns to rebuild through `copyreg.__newobj_ex__`: the function and its
+/// (class, args, kwargs).
+type NewObjEx<'py> = (
+    Bound<'py, PyAny>,
+    (Bound<'py, PyAny>, Bound<'py, PyTuple>, Bound<'py, PyDict>),
+);
 
 /// Physical parameters of a plus-configuration quadrotor (validated on construction).
 #[pyclass(module = "quadarc", name = "Vehicle", frozen, eq)]
@@ -162,6 +170,31 @@ impl PyVehicle {
         self.inner.theta_bounds()
     }
 
+    /// Pickling (process pools, copy): the constructor's keyword arguments as plain floats,
+    /// rebuilt through `copyreg.__newobj_ex__`, so that every pickle protocol works and the copy
+    /// is validated like any new Vehicle (and equal to this one: the same inputs give the same
+    /// bits).
+    fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<NewObjEx<'py>> {
+        let py = slf.py();
+        let v = slf.get().inner;
+        let m = v.inertia();
+        let inertia: Vec<Vec<f64>> = (0..3)
+            .map(|i| (0..3).map(|j| m[(i, j)]).collect())
+            .collect();
+        let kwargs = PyDict::new(py);
+        kwargs.set_item("mass", v.mass())?;
+        kwargs.set_item("inertia", inertia)?;
+        kwargs.set_item("ct", v.ct())?;
+        kwargs.set_item("cq", v.cq())?;
+        kwargs.set_item("arm", v.arm())?;
+        kwargs.set_item("g", v.g())?;
+        let newobj = py.import("copyreg")?.getattr("__newobj_ex__")?;
+        Ok((
+            newobj,
+            (slf.get_type().into_any(), PyTuple::empty(py), kwargs),
+        ))
+    }
+
     fn __repr__(&self) -> String {
         let v = &self.inner;
         let i = v.inertia();
@@ -213,6 +246,12 @@ impl PyPayload {
     fn offset(&self) -> [f64; 3] {
         self.inner.offset()
     }
+    /// Pickling: `Payload(mass, offset)` with plain floats.
+    fn __reduce__<'py>(slf: &Bound<'py, Self>) -> (Bound<'py, PyAny>, (f64, [f64; 3])) {
+        let p = slf.get().inner;
+        (slf.get_type().into_any(), (p.mass(), p.offset()))
+    }
+
     fn __repr__(&self) -> String {
         let o = self.inner.offset();
         format!(
