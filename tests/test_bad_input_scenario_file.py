@@ -119,7 +119,7 @@ def test_load_scenario(content):
             assert isinstance(sc, Scenario)
             fly_if_short(sc)
         else:
-            assert str(p) in str(err) or isinstance(err, TypeError)
+            assert str(p) in str(err)  # every error of a load names the file
 
 
 @given(path=st.one_of(junk, st.sampled_from(["", "\0", "no/such/file.toml", Path("no/such/file.toml")])))
@@ -181,3 +181,70 @@ def test_scenario_files_name_the_file_and_the_key(tmp_path):
     p.write_text('[vehicle]\nmass = -1.0\n')
     raises_naming(ScenarioFileError, load_scenario, p, names=[str(p), "mass"])
     raises_naming(TypeError, load_scenario, None, names="path")
+
+
+# Issue 17, the second pass: lists of pairs, deep nesting, the file and the key path ---------
+
+def test_dropouts_may_be_lists_of_pairs(tmp_path):
+    # A TOML file can only give lists; Python code may give either, or mix them.
+    p = tmp_path / "drop.toml"
+    p.write_text("duration = 0.1\n[sensing]\ndropouts = [[0.02, 0.05], [0.06, 0.07]]\n")
+    sc = load_scenario(p)
+    assert quadarc.simulate(sc, log=False).metrics["outcome"] == "ok"
+    for dropouts in ([[0.02, 0.05]], [(0.02, 0.05)], ((0.02, 0.05),), [[0.02, 0.05], (0.06, 0.07)]):
+        assert quadarc.simulate(Scenario(duration=0.1, sensing={"dropouts": dropouts}), log=False).metrics["outcome"] == "ok"
+    raises_naming(quadarc.ShapeError, quadarc.simulate, Scenario(duration=0.1, sensing={"dropouts": [[0.02]]}),
+                  names="sensing.dropouts[0]")
+    raises_naming(TypeError, quadarc.simulate, Scenario(duration=0.1, sensing={"dropouts": [[0.02, 0.05], 3]}),
+                  names="sensing.dropouts[1]")
+    raises_naming(TypeError, quadarc.simulate, Scenario(duration=0.1, sensing={"dropouts": 3}), names="sensing.dropouts")
+
+
+@pytest.mark.parametrize("text", [
+    "a = " + "[" * 5000 + "]" * 5000,
+    "[sensing]\nmocap_rate = " + "[" * 5000 + "]" * 5000,
+    "a = " + "{b = " * 5000 + "1" + "}" * 5000,
+])
+def test_a_deeply_nested_file_is_a_value_error_naming_it(tmp_path, text):
+    p = tmp_path / "deep.toml"
+    p.write_text(text + "\n")
+    raises_naming(ScenarioFileError, load_scenario, p, names=[str(p), "nested too deeply"])
+
+
+# (file content after "duration = 0.1", the key path the message names)
+KEY_PATHS = [
+    ("[controller_params]\nk2 = 'x'", "controller_params: k2"),
+    ("[controller_params]\nk2 = -1.0", "controller_params: k2"),
+    ("controller = 'pid'\n[controller_params]\nkpz = 'x'", "controller_params: kpz"),
+    ("[wind]\ngusts = [{start = 0.0, duration = 0.1, peak = [1.0, 0, 0]}, {start = 0.0, duration = 0.1}]",
+     "wind.gusts[1]: gust needs 'peak'"),
+    ("[wind]\ngusts = [{start = 0.0, duration = 0.1, peak = [1.0, 0]}]", "wind.gusts[0]: peak"),
+    ("[wind]\ngusts = [{start = 'x', duration = 0.1, peak = [1.0, 0, 0]}]", "wind.gusts[0]: start"),
+    ("[wind]\nmean = 'x'", "wind.mean"),
+    ("[wind]\ndryden = {w20 = 'x', altitude = 1.0}", "wind.dryden.w20"),
+    ("[wind]\ndrag = -1.0", "wind.drag"),
+    ("[sensing]\nmocap_rate = 'x'", "sensing.mocap_rate"),
+    ("[sensing]\nmocap_rate = -1.0", "sensing: mocap_rate"),
+    ("[sensing]\ndropouts = [[1.0]]", "sensing.dropouts[0]"),
+    ("[sensing]\ndropouts = [[0.02, 0.05], [1.0, 'a']]", "sensing.dropouts[1]"),
+    ("[sensing]\nestimator = {latency = 'x'}", "sensing.estimator: latency"),
+    ("[rotor_lag]\ntime_constant = 'x'", "rotor_lag: time_constant"),
+    ("[limits]\nflyaway_distance = 'x'", "limits: flyaway_distance"),
+    ("[limits]\nflyaway_distance = -1.0", "limits: flyaway_distance"),
+    ("substeps = 5000", "substeps"),
+    ("[[events]]\ntrigger = {kind = 'time', t = 0.01}\naction = {kind = 'release'}\n"
+     "[[events]]\ntrigger = {kind = 'time', t = 0.02}\naction = {kind = 'attach', mass = -1.0}", "events[1]: payload.mass"),
+]
+
+
+@pytest.mark.parametrize("text, path", KEY_PATHS)
+def test_load_errors_name_the_file_and_the_key_path(tmp_path, text, path):
+    p = tmp_path / "my.toml"
+    p.write_text("duration = 0.1\n" + text + "\n")
+    import tomllib
+    # The error the flight of the same scenario raises, of the same type, named by the file.
+    with pytest.raises((TypeError, ValueError)) as flown:
+        quadarc.simulate(scenario_from_dict(tomllib.loads(p.read_text())), log=False)
+    err = raises_naming((TypeError, ValueError), load_scenario, p, names=f"{p}: {path}")
+    assert type(err) is type(flown.value), (err, flown.value)
+    assert str(err) == f"{p}: {flown.value}"

@@ -25,6 +25,7 @@ __all__ = [
     "TranslationalEstimator",
     "estimator_defaults",
     "arc_defaults",
+    "check_spec",
     "fly",
     "hover_command",
     "outer_triple_pole",
@@ -147,6 +148,7 @@ class TranslationalEstimator:
     def status(self) -> dict[str, object]: ...
     def run(self, accel: ArrayLike, frames: ArrayLike) -> dict[str, npt.NDArray[np.generic]]: ...
 def fly(spec: dict[str, object], log: bool = True) -> dict[str, object]: ...
+def check_spec(spec: dict[str, object]) -> None: ...
 def sweep(
     specs: list[dict[str, object]],
     log: bool = False,

@@ -33,13 +33,15 @@ or describe one from scratch (every key optional; these are the defaults of quad
     k2 = 3.0
     [sensing]                          # present: QBall2-like sensing with these overrides
     mocap_rate = 120.0
+    dropouts = [[5.0, 5.5]]            # (start, end) pairs in seconds, no frames in between
     [rotor_lag]                        # present: rotor dynamics with these overrides
     time_constant = 0.03
     [limits]                           # overrides of the outcome limits (quadarc.outcome_limits())
     flyaway_distance = 5.0
 
 Unknown keys are errors naming the key. Top-level keys given next to ``base`` override the
-built-in scenario's fields.
+built-in scenario's fields. ``load_scenario`` checks every value as the flight would; its errors
+name the file and the key path (``my.toml: wind.gusts[1]: gust needs 'peak'``; docs/files.md).
 """
 
 from __future__ import annotations
@@ -49,7 +51,7 @@ import tomllib
 from pathlib import Path
 from typing import Any, Mapping
 
-from quadarc import catalog
+from quadarc import _core, catalog
 from quadarc._core import Vehicle
 from quadarc.scenario import (
     AltitudeAbove,
@@ -196,7 +198,8 @@ def _action(d: Any, where: str) -> Any:
 def scenario_from_dict(d: Mapping[str, Any]) -> Scenario:
     """A Scenario from the parsed TOML (see the module docstring for the schema). A malformed
     table is a ScenarioFileError naming the key; the values of the scalar fields are checked
-    when the scenario is flown (quadarc.Scenario.to_spec), with the same names."""
+    when the scenario is flown (quadarc.Scenario.to_spec), with the same names, or by
+    ``load_scenario``, which checks them all."""
     _check(d, _TOP, "the scenario file")
     if "base" in d:
         base = d["base"]
@@ -247,9 +250,34 @@ def scenario_from_dict(d: Mapping[str, Any]) -> Scenario:
     return sc.replace(**changes)
 
 
+def _in_file(p: Path, e: Exception) -> Exception:
+    """``e`` with its message prefixed by the file, of the same type where the type allows it
+    (ParameterError, ShapeError, TypeError, ...), else a ScenarioFileError or a TypeError."""
+    msg = f"{p}: {e}"
+    try:
+        named = type(e)(msg)
+    except Exception:  # an exception type that wants more than a message
+        named = TypeError(msg) if isinstance(e, TypeError) else ScenarioFileError(msg)
+    if str(named) != msg:  # pragma: no cover - a type that rewrites its message
+        named = TypeError(msg) if isinstance(e, TypeError) else ScenarioFileError(msg)
+    return named
+
+
+def _too_deep(p: Path) -> ScenarioFileError:
+    return ScenarioFileError(f"{p}: nested too deeply (arrays or tables inside one another beyond Python's "
+                             "recursion limit)")
+
+
 def load_scenario(path: str | Path) -> Scenario:
-    """Read a scenario TOML file (UTF-8). A malformed file is a ScenarioFileError naming the
-    file and the key; a file that cannot be read is the OSError of the system."""
+    """Read a scenario TOML file (UTF-8) and check every value of its scenario as a flight would
+    (quadarc.Scenario.to_spec and the core's checks), so that a file that loads also flies.
+
+    Every error names the file and the key path (``my.toml: wind.gusts[1]: gust needs 'peak'``,
+    ``my.toml: controller_params: k2 must be a real number, got str``): a malformed table, an
+    unknown key or TOML that does not parse (or nests too deeply) is a ScenarioFileError; a value
+    the flight refuses is the error the flight raises (quadarc.ParameterError, ShapeError,
+    TypeError: ValueErrors and TypeErrors as documented by quadarc.scenario), its message
+    prefixed by the file. A file that cannot be read is the OSError of the system."""
     if not isinstance(path, (str, os.PathLike)):
         raise TypeError(f"path must be a str or a path, got {type(path).__name__}")
     p = Path(path)
@@ -259,7 +287,15 @@ def load_scenario(path: str | Path) -> Scenario:
         raise ScenarioFileError(f"{p}: not valid TOML: {e}") from None
     except UnicodeDecodeError as e:
         raise ScenarioFileError(f"{p}: not UTF-8 text: {e}") from None
+    except RecursionError:
+        raise _too_deep(p) from None
     try:
-        return scenario_from_dict(data)
+        sc = scenario_from_dict(data)
+        _core.check_spec(sc.to_spec())
     except ScenarioFileError as e:
         raise ScenarioFileError(f"{p}: {e}") from None
+    except RecursionError:
+        raise _too_deep(p) from None
+    except (TypeError, ValueError) as e:
+        raise _in_file(p, e) from None
+    return sc

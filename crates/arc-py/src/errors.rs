@@ -30,3 +30,25 @@ pub fn param(e: arc_core::Error) -> PyErr {
 pub fn param_at(context: &str, e: arc_core::Error) -> PyErr {
     ParameterError::new_err(format!("{context}: {e}"))
 }
+
+/// `e` with its message prefixed by the key path `path` ("wind.gusts[1]: ..."), of the same
+/// exception type (unchanged when the message already starts with the path); any error other than a TypeError or ValueError (a KeyboardInterrupt raised
+/// by a user's `__float__`, a MemoryError) passes through unchanged.
+pub fn within(path: &str, e: PyErr) -> PyErr {
+    use pyo3::exceptions::PyTypeError;
+    pyo3::Python::attach(|py| {
+        if !(e.is_instance_of::<PyTypeError>(py) || e.is_instance_of::<PyValueError>(py)) {
+            return e;
+        }
+        let msg = e.value(py).to_string();
+        // A message that already starts with the path ("wind.drag must be ...") keeps it once.
+        let named = msg
+            .strip_prefix(path)
+            .is_some_and(|rest| rest.starts_with(['.', '[', ':', ' ']));
+        if named {
+            e
+        } else {
+            PyErr::from_type(e.get_type(py), format!("{path}: {msg}"))
+        }
+    })
+}

@@ -32,6 +32,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(control::pid_defaults, m)?)?;
     m.add_function(wrap_pyfunction!(design::outer_triple_pole, m)?)?;
     m.add_function(wrap_pyfunction!(flight::fly, m)?)?;
+    m.add_function(wrap_pyfunction!(flight::check_spec, m)?)?;
     m.add_function(wrap_pyfunction!(sweep::sweep, m)?)?;
     m.add_function(wrap_pyfunction!(flight::sensing_defaults, m)?)?;
     m.add_function(wrap_pyfunction!(flight::rotor_lag_defaults, m)?)?;

@@ -22,6 +22,13 @@ pub use spec::{parse_spec, rotor_lag_defaults, FlightSpec};
 /// stops within a fraction of a second, as a sweep does.
 const CHUNK: u64 = 100_000;
 
+/// Check a scenario spec as `fly` would, without flying it: the same errors, none of the
+/// memory of a log (quadarc.load_scenario checks a file's scenario with it).
+#[pyfunction]
+pub fn check_spec(spec: &Bound<'_, PyDict>) -> PyResult<()> {
+    parse_spec(spec).map(|_| ())
+}
+
 /// Fly a scenario spec. With `log`, every `record_every`-th sample is returned as arrays. The
 /// flight runs with the GIL released, in chunks of periods between which pending signals are
 /// handled: Ctrl-C raises KeyboardInterrupt within a chunk. Chunks change no bit of the flight.

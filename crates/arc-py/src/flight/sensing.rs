@@ -3,16 +3,16 @@
 
 use pyo3::exceptions::PyTypeError;
 use pyo3::prelude::*;
-use pyo3::types::{PyDict, PyDictMethods};
+use pyo3::types::{PyDict, PyDictMethods, PyList, PyTuple};
 
 use arc_core::params::find;
 use arc_core::sensing::attitude::KfConfig;
 use arc_core::sensing::translational::EstimatorConfig;
 use arc_core::sensing::{SensingConfig, MAX_DROPOUTS};
 
-use crate::arrays::real;
+use crate::arrays::{real, vector};
 use crate::control::{put_slot, set_slot};
-use crate::errors::{param, ParameterError};
+use crate::errors::{param, within, ParameterError};
 
 /// Names of the sensing parameters: `dropouts`, then the tables of `SensingConfig` and of the
 /// filter (its names with a kf_ prefix).
@@ -103,26 +103,15 @@ pub fn sensing_config(d: &Bound<'_, PyDict>) -> PyResult<SensingConfig> {
             .extract()
             .map_err(|_| PyTypeError::new_err("sensing keys must be strings"))?;
         if key == "estimator" {
-            choice = estimator_choice(&v)?;
+            choice = estimator_choice(&v).map_err(|e| within("sensing.estimator", e))?;
             continue;
         }
         if key == "dropouts" {
-            let spans: Vec<(f64, f64)> = v.extract().map_err(|_| {
-                PyTypeError::new_err("dropouts must be a list of (start, end) pairs in seconds")
-            })?;
-            if spans.len() > MAX_DROPOUTS {
-                return Err(ParameterError::new_err(format!(
-                    "sensing holds at most {MAX_DROPOUTS} dropouts, got {}",
-                    spans.len()
-                )));
-            }
-            for (slot, s) in c.dropouts.iter_mut().zip(spans) {
-                *slot = Some(s);
-            }
+            dropouts(&v, &mut c.dropouts)?;
             continue;
         }
         match sensing_slot(&mut c, &key) {
-            Some(slot) => set_slot(slot, &v, &key, real)?,
+            Some(slot) => set_slot(slot, &v, &format!("sensing.{key}"), real)?,
             None => {
                 return Err(ParameterError::new_err(format!(
                     "unknown key '{key}' in sensing; expected one of: {}",
@@ -140,8 +129,38 @@ pub fn sensing_config(d: &Bound<'_, PyDict>) -> PyResult<SensingConfig> {
         }
         e
     });
-    c.validate().map_err(param)?;
+    c.validate().map_err(|e| within("sensing", param(e)))?;
     Ok(c)
+}
+
+/// `sensing["dropouts"]`: a list or tuple of (start, end) pairs in seconds, each pair itself a
+/// list or a tuple of two numbers (a TOML file gives lists, Python code often tuples).
+fn dropouts(v: &Bound<'_, PyAny>, out: &mut [Option<(f64, f64)>]) -> PyResult<()> {
+    const MSG: &str = "sensing.dropouts must be a list of (start, end) pairs in seconds";
+    if !(v.is_instance_of::<PyList>() || v.is_instance_of::<PyTuple>()) {
+        return Err(PyTypeError::new_err(format!(
+            "{MSG}, got {}",
+            crate::arrays::type_name(v)
+        )));
+    }
+    let n = v.len()?;
+    if n > MAX_DROPOUTS {
+        return Err(ParameterError::new_err(format!(
+            "sensing holds at most {MAX_DROPOUTS} dropouts, got {n}"
+        )));
+    }
+    for (i, slot) in out.iter_mut().enumerate().take(n) {
+        let pair = v.get_item(i)?;
+        if !(pair.is_instance_of::<PyList>() || pair.is_instance_of::<PyTuple>()) {
+            return Err(PyTypeError::new_err(format!(
+                "sensing.dropouts[{i}] must be a (start, end) pair, got {}",
+                crate::arrays::type_name(&pair)
+            )));
+        }
+        let [start, end] = vector::<2>(&pair, &format!("sensing.dropouts[{i}]"))?;
+        *slot = Some((start, end));
+    }
+    Ok(())
 }
 
 /// Default sensing parameters (QBall2-like), as a dict.

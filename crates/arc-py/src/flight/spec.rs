@@ -22,7 +22,7 @@ use super::wind::wind_config;
 use crate::arrays::{integer, real, string, vector};
 use crate::control::{arc_config, pid_config, set_slot, table_names};
 use crate::dict::{defaults_dict, dict, optional_dict, read_table, req, unknown_keys};
-use crate::errors::{param, param_at, ParameterError};
+use crate::errors::{param, param_at, within, ParameterError};
 use crate::vehicle::PyVehicle;
 
 const SPEC_KEYS: [&str; 16] = [
@@ -93,13 +93,14 @@ pub fn parse_spec(spec: &Bound<'_, PyDict>) -> PyResult<FlightSpec> {
             let e = dict(&e, "each event")?;
             unknown_keys(e, &["trigger", "not_before", "action"], "event")?;
             let not_before = match e.get_item("not_before")? {
-                Some(v) => real(&v, "not_before")?,
+                Some(v) => real(&v, &format!("events[{i}].not_before"))?,
                 None => 0.0,
             };
+            let at = |e: PyErr| within(&format!("events[{i}]"), e);
             let ev = Event {
-                trigger: trigger(&req(e, "trigger", "event")?)?,
+                trigger: trigger(&req(e, "trigger", "event")?).map_err(at)?,
                 not_before,
-                action: action(&req(e, "action", "event")?)?,
+                action: action(&req(e, "action", "event")?).map_err(at)?,
             };
             events
                 .push(ev)
@@ -114,13 +115,17 @@ pub fn parse_spec(spec: &Bound<'_, PyDict>) -> PyResult<FlightSpec> {
         Some(p) => Some(dict(&p, "controller params")?.clone()),
         None => None,
     };
+    // Errors in the parameters name them as the scenario does: controller_params.
+    let in_params = |e: PyErr| within("controller_params", e);
     let controller = match kind.as_str() {
-        "arc" => {
-            AnyController::Arc(ArcController::new(arc_config(&v, params.as_ref())?).map_err(param)?)
-        }
-        "pid" => {
-            AnyController::Pid(PidController::new(pid_config(&v, params.as_ref())?).map_err(param)?)
-        }
+        "arc" => AnyController::Arc(
+            ArcController::new(arc_config(&v, params.as_ref()).map_err(in_params)?)
+                .map_err(|e| in_params(param(e)))?,
+        ),
+        "pid" => AnyController::Pid(
+            PidController::new(pid_config(&v, params.as_ref()).map_err(in_params)?)
+                .map_err(|e| in_params(param(e)))?,
+        ),
         other => {
             return Err(ParameterError::new_err(format!(
                 "unknown controller '{other}'; expected 'arc' or 'pid'"
@@ -137,12 +142,16 @@ pub fn parse_spec(spec: &Bound<'_, PyDict>) -> PyResult<FlightSpec> {
             let key: String = k.extract()?;
             if key == "limits" {
                 let l = dict(&v, "limits")?;
-                read_table(l, "limits", &mut mc.limits, OutcomeLimits::param_mut)?;
+                read_table(l, "limits", &mut mc.limits, OutcomeLimits::param_mut)
+                    .map_err(|e| within("limits", e))?;
             } else if let Some(slot) = mc.param_mut(&key) {
                 set_slot(slot, &v, &key, real)?;
             }
         }
-        mc.validate().map_err(param)?;
+        mc.validate_params().map_err(param)?;
+        mc.limits
+            .validate()
+            .map_err(|e| within("limits", param(e)))?;
     }
     let record_every = match spec.get_item("record_every")? {
         Some(v) => integer(&v, "record_every", 1, i64::MAX)?,
@@ -158,15 +167,18 @@ pub fn parse_spec(spec: &Bound<'_, PyDict>) -> PyResult<FlightSpec> {
         Flight::new(plant, controller, reference, events, state0, duration, mc).map_err(param)?;
     if let Some(d) = optional_dict(spec, "sensing")? {
         let cfg = sensing_config(&d)?;
-        flight = flight.with_sensing(SensorSuite::new(cfg, dt, v.g(), seed).map_err(param)?);
+        let suite = SensorSuite::new(cfg, dt, v.g(), seed);
+        flight = flight.with_sensing(suite.map_err(|e| within("sensing", param(e)))?);
     }
     if let Some(d) = optional_dict(spec, "wind")? {
-        flight = flight.with_wind(Wind::new(wind_config(&d)?, seed).map_err(param)?);
+        let wind = Wind::new(wind_config(&d)?, seed);
+        flight = flight.with_wind(wind.map_err(|e| within("wind", param(e)))?);
     }
     if let Some(d) = optional_dict(spec, "rotor_lag")? {
         let mut c = RotorLagConfig::default();
-        read_table(&d, "rotor_lag", &mut c, RotorLagConfig::param_mut)?;
-        flight = flight.with_rotor_lag(RotorLag::from_config(c).map_err(param)?);
+        let in_lag = |e: PyErr| within("rotor_lag", e);
+        read_table(&d, "rotor_lag", &mut c, RotorLagConfig::param_mut).map_err(in_lag)?;
+        flight = flight.with_rotor_lag(RotorLag::from_config(c).map_err(|e| in_lag(param(e)))?);
     }
     Ok(FlightSpec {
         flight,
