@@ -143,3 +143,66 @@ def test_faults_checks_its_arguments_before_flying(tmp_path, monkeypatch):
     assert run_cli("faults", "--out", tmp_path)[0] == 2
     (tmp_path / "file").write_text("")
     assert run_cli("faults", "--out", tmp_path / "file" / "f.md")[0] == 2
+
+
+# quadarc tune --out: checked before tuning, written atomically ------------------------------
+
+TUNED = {"arc": {"poles": [1.0], "cost": 0.1, "cost_at_defaults": 0.2, "flights": 3},
+         "pid": {"poles": [1.0, 2.0, 3.0], "cost": 0.1, "cost_at_defaults": 0.2, "flights": 3}}
+
+
+@pytest.fixture
+def quick_tune(monkeypatch):
+    from quadarc import tuning
+
+    calls = []
+    monkeypatch.setattr(tuning, "tune", lambda *a, **k: calls.append(1) or TUNED)
+    return calls
+
+
+def test_tune_writes_its_file(tmp_path, quick_tune):
+    out = tmp_path / "new" / "gains.json"
+    assert run_cli("tune", "--out", out)[0] == 0
+    assert json.loads(out.read_text()) == TUNED and quick_tune == [1]
+    assert sorted(p.name for p in out.parent.iterdir()) == ["gains.json"]  # no temporary file left
+
+
+def test_tune_checks_out_before_tuning(tmp_path, quick_tune):
+    (tmp_path / "file").write_text("")
+    for out in (tmp_path, f"{tmp_path}/", tmp_path / "file" / "gains.json", tmp_path / ".."):
+        code, err = run_cli("tune", "--out", out)
+        assert code == 2 and "quadarc: error" in err, (out, err)
+    assert quick_tune == []  # refused before the tuning's flights
+
+
+@pytest.mark.skipif(os.geteuid() == 0, reason="root writes into read-only folders")
+def test_tune_checks_that_out_is_writable_before_tuning(tmp_path, quick_tune):
+    ro = tmp_path / "ro"
+    ro.mkdir()
+    ro.chmod(0o500)
+    try:
+        assert run_cli("tune", "--out", ro / "gains.json")[0] == 2
+    finally:
+        ro.chmod(0o700)
+    assert quick_tune == []
+
+
+@pytest.mark.parametrize("exc", [OSError(28, "No space left on device"), KeyboardInterrupt()])
+def test_a_failed_tune_write_leaves_the_old_file(tmp_path, quick_tune, monkeypatch, exc):
+    from quadarc import _files
+
+    out = tmp_path / "gains.json"
+    out.write_text('{"old": true}\n')
+
+    def fsync(fd):
+        raise exc
+    monkeypatch.setattr(_files.os, "fsync", fsync)
+    with pytest.raises(type(exc)):
+        if isinstance(exc, KeyboardInterrupt):
+            cli.main(["tune", "--out", str(out)])
+        else:
+            from quadarc import tuning
+            tuning.write(TUNED, out)
+    monkeypatch.undo()
+    assert out.read_text() == '{"old": true}\n'
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["gains.json"]

@@ -103,8 +103,10 @@ def cmd_run(args: argparse.Namespace) -> int:
 def cmd_tune(args: argparse.Namespace) -> int:
     from quadarc import tuning
 
+    # Checked before the tuning's flights (minutes of them), written atomically after.
+    out = tuning.check_out(args.out)
     result = tuning.tune()
-    path = tuning.write(result, args.out)
+    path = tuning.write(result, out)
     for k in ("arc", "pid"):
         r = result[k]
         print(f"{k}: poles {[round(v, 4) for v in r['poles']]}, cost {r['cost']:.5f} "

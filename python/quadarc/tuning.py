@@ -39,12 +39,14 @@ python/quadarc/data/tuned_gains.json, which ``paper_experiment`` uses.
 from __future__ import annotations
 
 import json
+import os
 from pathlib import Path
 from typing import Any, Callable, Mapping
 
 import numpy as np
 
 from quadarc import _core
+from quadarc._files import check_writable, write_text
 from quadarc._tuned import tuned_gains
 from quadarc.catalog import paper_experiment
 from quadarc.simulate import simulate
@@ -237,8 +239,22 @@ def tune() -> dict[str, Any]:
     }
 
 
-def write(result: Mapping[str, Any], path: str | Path) -> Path:
+def check_out(path: str | Path) -> Path:
+    """The output file of ``quadarc tune --out``, checked before the (long) tuning runs: a path
+    naming a file, not a folder, whose folder exists (created if need be) and takes a new file
+    (a ValueError or the system's OSError otherwise). Returns it as a Path."""
+    if not isinstance(path, (str, os.PathLike)):
+        raise TypeError(f"path must be a str or a path, got {type(path).__name__}")
     p = Path(path)
-    p.parent.mkdir(parents=True, exist_ok=True)
-    p.write_text(json.dumps(result, indent=2, sort_keys=True) + "\n")
+    if p.name in ("", ".", "..") or str(path).endswith(("/", os.sep)) or p.is_dir():
+        raise ValueError(f"--out must name a file, got {str(path)!r}")
+    check_writable(p.parent)
     return p
+
+
+def write(result: Mapping[str, Any], path: str | Path) -> Path:
+    """``result`` as JSON into ``path`` (checked by ``check_out``), atomically
+    (quadarc._files.write_text): the whole file or, after any failure, the file as it was."""
+    p = check_out(path)
+    text = json.dumps(result, indent=2, sort_keys=True) + "\n"
+    return write_text(p, text)
