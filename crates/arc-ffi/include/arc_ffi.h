@@ -243,7 +243,7 @@ typedef struct ArcSafety {
   double ground_z;
   // 1 if the land detector runs, 0 if not.
   uint32_t land_detector;
-  // Always 0.
+  // Must be 0: anything else is refused (`ARC_ERR_INVALID`).
   uint32_t reserved;
 } ArcSafety;
 
@@ -337,7 +337,7 @@ typedef struct ArcState {
 typedef struct ArcSetpoint {
   // `ARC_SETPOINT_STEP` or `ARC_SETPOINT_RAMP`.
   uint32_t kind;
-  // Always 0.
+  // Must be 0: anything else is refused (`ARC_ERR_INVALID`).
   uint32_t reserved;
   // Time of the change (s); times must not decrease along a profile.
   double at;
@@ -353,7 +353,7 @@ typedef struct ArcProfile {
   double initial;
   // How many entries of `items` are used.
   uint32_t count;
-  // Always 0.
+  // Must be 0: anything else is refused (`ARC_ERR_INVALID`).
   uint32_t reserved;
   // The changes, in time order.
   struct ArcSetpoint items[ARC_MAX_SETPOINTS];

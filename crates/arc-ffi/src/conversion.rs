@@ -128,6 +128,9 @@ impl ArcSafety {
     }
 
     pub(crate) fn to_core(self) -> Res<SafetyConfig> {
+        if self.reserved != 0 {
+            return Err(ARC_ERR_INVALID);
+        }
         let land_detector = match self.land_detector {
             0 => false,
             1 => true,
@@ -233,10 +236,16 @@ impl ArcStatus {
 
 impl ArcProfile {
     pub(crate) fn to_core(self) -> Res<Profile> {
+        if self.reserved != 0 {
+            return Err(ARC_ERR_INVALID);
+        }
         let mut p = Profile::constant(self.initial).map_err(invalid)?;
         let n = usize::try_from(self.count).map_err(invalid)?;
         let items = self.items.get(..n).ok_or(ARC_ERR_INVALID)?;
         for sp in items {
+            if sp.reserved != 0 {
+                return Err(ARC_ERR_INVALID);
+            }
             let sp = match sp.kind {
                 ARC_SETPOINT_STEP => Setpoint::Step {
                     at: sp.at,

@@ -908,3 +908,33 @@ fn the_estimator_through_the_c_abi_is_the_rust_one_bit_for_bit() {
         ARC_ERR_NULL
     );
 }
+
+#[test]
+fn non_zero_reserved_fields_are_refused() {
+    let mut cmem = block(arc_controller_size());
+    let mut h = core::ptr::null_mut();
+    let mut cfg = default_config();
+    cfg.safety.reserved = 1;
+    let code =
+        unsafe { arc_controller_init(cmem.as_mut_ptr().cast(), cmem.len() * 8, &cfg, &mut h) };
+    assert_eq!(code, ARC_ERR_INVALID);
+    let mut mem = block(arc_reference_size());
+    let mut g = core::ptr::null_mut();
+    let mut profile = paper_profiles();
+    profile.psi.reserved = 1;
+    let mut setpoint = paper_profiles();
+    setpoint.z.items[0].reserved = 0x8000_0000;
+    for p in [profile, setpoint] {
+        let code = unsafe {
+            arc_reference_init(
+                mem.as_mut_ptr().cast(),
+                mem.len() * 8,
+                &p,
+                4.0,
+                1e-3,
+                &mut g,
+            )
+        };
+        assert_eq!(code, ARC_ERR_INVALID);
+    }
+}

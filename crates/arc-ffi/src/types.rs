@@ -127,7 +127,7 @@ pub struct ArcSafety {
     pub ground_z: f64,
     /// 1 if the land detector runs, 0 if not.
     pub land_detector: u32,
-    /// Always 0.
+    /// Must be 0: anything else is refused (`ARC_ERR_INVALID`).
     pub reserved: u32,
 }
 
@@ -235,7 +235,7 @@ pub struct ArcState {
 pub struct ArcSetpoint {
     /// `ARC_SETPOINT_STEP` or `ARC_SETPOINT_RAMP`.
     pub kind: u32,
-    /// Always 0.
+    /// Must be 0: anything else is refused (`ARC_ERR_INVALID`).
     pub reserved: u32,
     /// Time of the change (s); times must not decrease along a profile.
     pub at: f64,
@@ -253,7 +253,7 @@ pub struct ArcProfile {
     pub initial: f64,
     /// How many entries of `items` are used.
     pub count: u32,
-    /// Always 0.
+    /// Must be 0: anything else is refused (`ARC_ERR_INVALID`).
     pub reserved: u32,
     /// The changes, in time order.
     pub items: [ArcSetpoint; ARC_MAX_SETPOINTS],
