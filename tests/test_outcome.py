@@ -177,8 +177,15 @@ def test_an_unliftable_payload_is_grounded():
     assert r.metrics["outcome_time"] - up == pytest.approx(2.0005, abs=0.0011)
 
 
+#: A yaw setpoint of 1e300 rad at 2 s: a reference far outside the flight box of
+#: docs/derivation.md §17 (its filtered derivatives overflow the law), so the controller rejects
+#: every period from then on. (k1 = k2 = 1e160, which these tests used to reject with, is now
+#: refused where it enters: tests/test_finite_commands.py.)
+YAW_AWAY = Channel(0.0, (Step(2.0, 1e300),))
+
+
 def test_a_controller_that_rejects_its_input():
-    sc = hover_flight(controller_params={"k1": 1e160, "k2": 1e160})
+    sc = hover_flight(psi=YAW_AWAY)
     r = fly(sc, "rejected")
     # More than 1 % of 6000 periods: the 61st rejected one.
     rejected = np.flatnonzero(r.log["flags"] & INPUT_REJECTED)
@@ -228,7 +235,7 @@ def test_theta_outside_the_box_is_flagged_with_its_time():
 
 
 def test_warn_false_is_quiet():
-    sc = hover_flight(controller_params={"k1": 1e160, "k2": 1e160})
+    sc = hover_flight(psi=YAW_AWAY)
     with warnings.catch_warnings():
         warnings.simplefilter("error")
         assert simulate(sc, warn=False, log=False).metrics["outcome"] == "rejected"
@@ -240,16 +247,16 @@ def test_sweep_counts_outcomes_per_cell_without_warning():
     base = hover_flight(duration=4.0, sensing={})
     with warnings.catch_warnings():
         warnings.simplefilter("error")
-        res = sweep(base, {"k1": [2.0, 1e160], "k2": [2.0, 1e160], "seed": [0, 1, 2]})
+        res = sweep(base, {"psi": [Channel(0.0), YAW_AWAY], "k2": [2.0, 3.0], "seed": [0, 1, 2]})
     for o in OUTCOMES:
         assert res[f"outcome_{o}"].dtype == bool
         assert np.array_equal(res[f"outcome_{o}"], res["outcome"] == o)
     cells = res.outcome_counts()
-    assert list(zip(cells["k1"], cells["k2"])) == [(2.0, 2.0), (2.0, 1e160), (1e160, 2.0), (1e160, 1e160)]
+    assert list(zip(cells["psi"], cells["k2"])) == [(Channel(0.0), 2.0), (Channel(0.0), 3.0), (YAW_AWAY, 2.0), (YAW_AWAY, 3.0)]
     assert list(cells["flights"]) == [3] * 4
     assert cells["n_ok"][0] == 3 and cells["n_rejected"][3] == 3
     for i in range(4):
-        rows = (res["k1"] == cells["k1"][i]) & (res["k2"] == cells["k2"][i])
+        rows = np.array([p == cells["psi"][i] for p in res["psi"]]) & (res["k2"] == cells["k2"][i])
         for o in OUTCOMES:
             assert cells[f"n_{o}"][i] == np.sum(res["outcome"][rows] == o)
     assert sum(int(cells[f"n_{o}"].sum()) for o in OUTCOMES) == len(res)

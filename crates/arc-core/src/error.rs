@@ -72,6 +72,19 @@ pub enum Error {
         /// The names of the choices, index 0 first.
         choices: &'static [&'static str],
     },
+    /// The value lets a term of a control law exceed the bound of the finite-command proof
+    /// (docs/derivation.md §17) somewhere in the flight box: the configuration would be
+    /// accepted and then never fly.
+    Unbounded {
+        /// Name of the offending field.
+        field: &'static str,
+        /// The value given.
+        value: f64,
+        /// The term of the law that would grow too large.
+        term: &'static str,
+        /// The bound the proof found for that term (above the limit, or not finite).
+        bound: f64,
+    },
     /// Items that must be in time order are not.
     NotInTimeOrder {
         /// Name of the offending sequence.
@@ -118,12 +131,37 @@ impl fmt::Display for Error {
                 }
                 write!(f, ", got {value}")
             }
+            Error::Unbounded {
+                field,
+                value,
+                term,
+                bound,
+            } => write!(
+                f,
+                "{field} must keep every term of the control law below 1e150 over the flight box \
+                 (docs/derivation.md §17), got {}: |{term}| could reach {bound:e}",
+                Short(value)
+            ),
             Error::NotInTimeOrder { field, value } => {
                 write!(
                     f,
                     "{field} must be in time order; {value} comes before an earlier item"
                 )
             }
+        }
+    }
+}
+
+/// A value as `{}` prints it, or in exponent form when that would be long (1e160, 5e-324).
+struct Short(f64);
+
+impl fmt::Display for Short {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let a = crate::math::abs(self.0);
+        if a != 0.0 && !(1e-4..1e16).contains(&a) {
+            write!(f, "{:e}", self.0)
+        } else {
+            write!(f, "{}", self.0)
         }
     }
 }

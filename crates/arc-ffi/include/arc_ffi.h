@@ -247,7 +247,11 @@ typedef struct ArcSafety {
   uint32_t reserved;
 } ArcSafety;
 
-// Everything a controller is built from.
+// Everything a controller is built from. Besides each field's own range, the whole must pass
+// the finite-command proof (docs/derivation.md §17): every term of the laws bounded below
+// 1e150 over the flight box (position errors up to 2 m, velocities up to 5 m/s, tilt up to
+// 1 rad, ...), or the configuration is refused (`ARC_ERR_INVALID`), so that one accepted
+// always gives finite commands there.
 typedef struct ArcConfig {
   // Inner-loop gains.
   struct ArcGains gains;
@@ -255,7 +259,8 @@ typedef struct ArcConfig {
   struct ArcOuterGains outer;
   // Parameter box and initial estimates.
   struct ArcBounds bounds;
-  // Gravity used by the laws (m/s²), > 0.
+  // Gravity used by the laws (m/s²), > 0 (and within the finite-command proof: 1e300 is
+  // refused).
   double g;
   // The failsafe supervisor and the land detector.
   struct ArcSafety safety;
@@ -484,19 +489,23 @@ int32_t arc_controller_init(void *mem,
 // `c` is null or a handle from `arc_controller_init`, not used by another thread meanwhile.
 int32_t arc_controller_reset(struct ArcController *c);
 
-// Replace the inner-loop gains (validated; θ̂ and integrals kept).
+// Replace the inner-loop gains (validated with the rest of the configuration, the
+// finite-command proof included; θ̂ and integrals kept).
 //
 // # Safety
 // `c` as for `arc_controller_reset`; `gains` is null or readable.
 int32_t arc_controller_set_gains(struct ArcController *c, const struct ArcGains *gains);
 
-// Replace the outer-loop gains (validated; integrals kept).
+// Replace the outer-loop gains (validated with the rest of the configuration, the
+// finite-command proof included; integrals kept).
 //
 // # Safety
 // `c` as for `arc_controller_reset`; `outer` is null or readable.
 int32_t arc_controller_set_outer_gains(struct ArcController *c, const struct ArcOuterGains *outer);
 
-// Replace the parameter box and initial estimates (validated); θ̂ is set to `theta0`.
+// Replace the parameter box and initial estimates (validated with the rest of the
+// configuration, the finite-command proof included: e.g. θ_min = 5e-324 is refused); θ̂ is
+// set to `theta0`.
 //
 // # Safety
 // `c` as for `arc_controller_reset`; `bounds` is null or readable.

@@ -35,7 +35,8 @@ pub unsafe extern "C" fn arc_controller_reset(c: *mut ArcController) -> i32 {
     unsafe { controller::reset(c) }
 }
 
-/// Replace the inner-loop gains (validated; θ̂ and integrals kept).
+/// Replace the inner-loop gains (validated with the rest of the configuration, the
+/// finite-command proof included; θ̂ and integrals kept).
 ///
 /// # Safety
 /// `c` as for `arc_controller_reset`; `gains` is null or readable.
@@ -48,7 +49,8 @@ pub unsafe extern "C" fn arc_controller_set_gains(
     unsafe { controller::set_gains(c, gains) }
 }
 
-/// Replace the outer-loop gains (validated; integrals kept).
+/// Replace the outer-loop gains (validated with the rest of the configuration, the
+/// finite-command proof included; integrals kept).
 ///
 /// # Safety
 /// `c` as for `arc_controller_reset`; `outer` is null or readable.
@@ -61,7 +63,9 @@ pub unsafe extern "C" fn arc_controller_set_outer_gains(
     unsafe { controller::set_outer_gains(c, outer) }
 }
 
-/// Replace the parameter box and initial estimates (validated); θ̂ is set to `theta0`.
+/// Replace the parameter box and initial estimates (validated with the rest of the
+/// configuration, the finite-command proof included: e.g. θ_min = 5e-324 is refused); θ̂ is
+/// set to `theta0`.
 ///
 /// # Safety
 /// `c` as for `arc_controller_reset`; `bounds` is null or readable.

@@ -909,6 +909,48 @@ fn the_estimator_through_the_c_abi_is_the_rust_one_bit_for_bit() {
     );
 }
 
+// Issue 17, second pass: accepted then never flies, reserved fields, g, handle integrity.
+
+#[test]
+fn configurations_that_cannot_fly_are_refused() {
+    let mut mem = block(arc_controller_size());
+    let mut h = core::ptr::null_mut();
+    let init = |c: &ArcConfig, mem: &mut [u64], h: &mut *mut ArcController| unsafe {
+        arc_controller_init(mem.as_mut_ptr().cast(), mem.len() * 8, c, h)
+    };
+    let mut bad = [default_config(); 4];
+    bad[0].gains.k1 = 1e160;
+    bad[0].gains.k2 = 1e160;
+    bad[1].bounds.theta_min = [5e-324; 4];
+    bad[1].bounds.theta0 = [5e-324; 4];
+    bad[2].g = 1e300;
+    bad[3].outer.kd = 1e300;
+    for c in &bad {
+        assert_eq!(init(c, &mut mem, &mut h), ARC_ERR_INVALID, "{c:?}");
+    }
+    let h = controller(&mut mem);
+    let cfg = default_config();
+    let mut got = ArcConfig::default();
+    unsafe {
+        let mut b = cfg.bounds;
+        b.theta_min = [5e-324; 4];
+        b.theta0 = [5e-324; 4];
+        assert_eq!(arc_controller_set_bounds(h, &b), ARC_ERR_INVALID);
+        let mut g = cfg.gains;
+        g.k1 = 1e160;
+        g.k2 = 1e160;
+        assert_eq!(arc_controller_set_gains(h, &g), ARC_ERR_INVALID);
+        let mut o = cfg.outer;
+        o.tilt_max = 1e-300;
+        assert_eq!(arc_controller_set_outer_gains(h, &o), ARC_ERR_INVALID);
+        assert_eq!(arc_controller_config(h, &mut got), ARC_OK);
+        assert_eq!(got, cfg, "refused settings change nothing");
+        let (m, r) = hover_input();
+        let mut w = ArcCommands::default();
+        assert_eq!(arc_controller_step(h, &m, &r, 1e-3, &mut w), ARC_OK);
+    }
+}
+
 #[test]
 fn non_zero_reserved_fields_are_refused() {
     let mut cmem = block(arc_controller_size());

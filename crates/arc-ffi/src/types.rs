@@ -131,7 +131,11 @@ pub struct ArcSafety {
     pub reserved: u32,
 }
 
-/// Everything a controller is built from.
+/// Everything a controller is built from. Besides each field's own range, the whole must pass
+/// the finite-command proof (docs/derivation.md §17): every term of the laws bounded below
+/// 1e150 over the flight box (position errors up to 2 m, velocities up to 5 m/s, tilt up to
+/// 1 rad, ...), or the configuration is refused (`ARC_ERR_INVALID`), so that one accepted
+/// always gives finite commands there.
 #[repr(C)]
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct ArcConfig {
@@ -141,7 +145,8 @@ pub struct ArcConfig {
     pub outer: ArcOuterGains,
     /// Parameter box and initial estimates.
     pub bounds: ArcBounds,
-    /// Gravity used by the laws (m/s²), > 0.
+    /// Gravity used by the laws (m/s²), > 0 (and within the finite-command proof: 1e300 is
+    /// refused).
     pub g: f64,
     /// The failsafe supervisor and the land detector.
     pub safety: ArcSafety,

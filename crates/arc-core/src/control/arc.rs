@@ -12,6 +12,9 @@
 //! B. Yao, "Adaptive robust control of nonlinear systems with application to control of
 //! mechanical systems", PhD thesis, UC Berkeley, 1996 (the ARC framework and the projection).
 
+use super::envelope::{
+    bounded, channel_bounds, outer_bounds, ChannelGains, ChannelInput, ENVELOPE,
+};
 use super::mixer::{mix, Mixed};
 use super::outer::{OuterInput, OuterOutput, OuterPid, OuterPidGains};
 use super::projection;
@@ -116,6 +119,20 @@ impl ArcGains {
     }
 }
 
+/// The names errors give the components of θ_min and θ_max.
+const THETA_MIN: [&str; 4] = [
+    "theta_min[0]",
+    "theta_min[1]",
+    "theta_min[2]",
+    "theta_min[3]",
+];
+const THETA_MAX: [&str; 4] = [
+    "theta_max[0]",
+    "theta_max[1]",
+    "theta_max[2]",
+    "theta_max[3]",
+];
+
 /// Everything the controller is built from, besides the nominal vehicle.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ArcConfig {
@@ -151,18 +168,18 @@ impl ArcConfig {
         }
     }
 
-    /// Check gains, bounds (finite, 0 < θ_min < θ_max) and that θ̂(0) lies in the box.
+    /// Check gains, bounds (finite, 0 < θ_min < θ_max) and that θ̂(0) lies in the box, then
+    /// prove that the laws give finite commands over the flight box [`ENVELOPE`] (position
+    /// errors up to 2 m, velocities up to 5 m/s, tilt up to 1 rad, Euler rates up to 10 rad/s,
+    /// reference accelerations up to 20 m/s², jerks up to 200 m/s³, ψ̇_d up to 10 rad/s, ψ̈_d
+    /// up to 100 rad/s²): every intermediate of the law, bounded from the gains, θ_min, θ_max
+    /// and g, must stay below 1e150 for every θ̂ in the box ([`Error::Unbounded`] names the
+    /// field that breaks it; docs/derivation.md §17).
     pub fn validate(&self) -> Result<(), Error> {
         self.gains.validate()?;
         self.outer.validate()?;
         self.safety.validate()?;
         positive("g", self.g)?;
-        const MIN: [&str; 4] = [
-            "theta_min[0]",
-            "theta_min[1]",
-            "theta_min[2]",
-            "theta_min[3]",
-        ];
         const BOX: [&str; 4] = [
             "theta_bounds[0]",
             "theta_bounds[1]",
@@ -175,7 +192,7 @@ impl ArcConfig {
             .iter()
             .zip(&self.theta_max)
             .zip(&self.theta0)
-            .zip(MIN.iter().zip(&BOX))
+            .zip(THETA_MIN.iter().zip(&BOX))
             .zip(&INIT)
         {
             positive(n_min, *lo)?;
@@ -190,8 +207,97 @@ impl ArcConfig {
                 });
             }
         }
-        Ok(())
+        self.prove_finite()
     }
+
+    /// The finite-command proof of [`ArcConfig::validate`] (the plain checks already passed).
+    fn prove_finite(&self) -> Result<(), Error> {
+        let (e, k, g) = (&ENVELOPE, &self.gains, self.g);
+        let desired = k.regressor_kind() == Regressor::Desired;
+        let (lo, hi) = (&self.theta_min, &self.theta_max);
+        let by = |f: &'static str, v: f64, t: &'static str, b: f64| bounded(f, v, t, b);
+        let bounds = |i: usize| {
+            let at = |a: &[f64; 4]| a.get(i).copied().unwrap_or(f64::NAN);
+            let name = |n: &[&'static str; 4]| n.get(i).copied().unwrap_or("theta");
+            ((name(&THETA_MIN), at(lo)), (name(&THETA_MAX), at(hi)))
+        };
+        let law = |e: f64, known: f64, gains: ChannelGains| {
+            channel_bounds(ChannelInput { e, known, desired }, &gains)
+        };
+        // Each channel's rows by name: k, ε, Γ, k_s, k_n (the table's names are the errors').
+        const ROWS: [[&str; 5]; 4] = [
+            ["k2", "eps1", "gamma1", "ks1", "kn1"],
+            ["k6", "eps2", "gamma2", "ks2", "kn2"],
+            ["k10", "eps3", "gamma3", "ks3", "kn3"],
+            ["k12", "eps4", "gamma4", "ks4", "kn4"],
+        ];
+        let row = |n: &'static str| {
+            let v = k.param(n).and_then(|v| v.first().copied());
+            (n, v.unwrap_or(f64::NAN))
+        };
+        let gains = |i: usize| {
+            let (theta_min, theta_max) = bounds(i);
+            let [kk, eps, gamma, ks, kn] = ROWS.get(i).copied().unwrap_or([""; 5]).map(row);
+            ChannelGains {
+                k: kk,
+                eps,
+                gamma,
+                ks,
+                kn,
+                theta_min,
+                theta_max,
+            }
+        };
+
+        // Altitude: α2 = ż_d − k1 e1, e2 = ż − α2, α̇2 = z̈_d − k1 (ż − ż_d), κ = g + α̇2.
+        let k1e1 = by("k1", k.k1, "k1·e1", k.k1 * e.position_error)?;
+        let e2 = e.velocity + e.velocity + k1e1;
+        let a2_dot = by("k1", k.k1, "α̇2", e.accel + k.k1 * 2.0 * e.velocity)?;
+        let known = by("g", g, "g + α̇2", g + if desired { e.accel } else { a2_dot })?;
+        law(e2, known, gains(0))?;
+
+        // Roll and pitch on the outer loop's desired angle (the same bounds for both axes).
+        let o = outer_bounds(&self.outer, g)?;
+        for (i, kp_name, kp) in [(1, "k5", k.k5), (2, "k9", k.k9)] {
+            // α = ẋd − kp e5, e6 = φ̇ − α, α̇ = ẍd − kp (φ̇ − ẋd).
+            let a = by(kp_name, kp, "α6", o.rate + kp * (e.tilt + o.value))?;
+            let a_dot = by(kp_name, kp, "α̇6", o.accel + kp * (e.euler_rate + o.rate))?;
+            let known = if desired { o.accel } else { a_dot };
+            law(e.euler_rate + a, known, gains(i))?;
+        }
+
+        // Yaw: e11 wrapped to π, α12 = ψ̇_d − k11 e11, α̇12 = ψ̈_d − k11 (ψ̇ − ψ̇_d).
+        let pi = core::f64::consts::PI;
+        let a12 = by("k11", k.k11, "α12", e.yaw_rate + k.k11 * pi)?;
+        let rates = e.euler_rate + e.yaw_rate;
+        let a12_dot = by("k11", k.k11, "α̇12", e.yaw_accel + k.k11 * rates)?;
+        let known = if desired { e.yaw_accel } else { a12_dot };
+        law(e.euler_rate + a12, known, gains(3))?;
+
+        // The failsafe descent on θ̂ ≥ θ_min.
+        descent_bounds(lo, &THETA_MIN, g, self.safety.descent_accel)
+    }
+}
+
+/// Bound the failsafe descent's inputs (g − descent_accel)/θ̂1 and the attitude damping
+/// (25 |φ| + 10 |φ̇|)/θ̂_i over the flight box, for θ̂ ≥ `theta` (θ_min, or the PID's nominal Θ).
+/// `names` are the fields of `theta`.
+pub(crate) fn descent_bounds(
+    theta: &[f64; 4],
+    names: &[&'static str; 4],
+    g: f64,
+    descent_accel: f64,
+) -> Result<(), Error> {
+    let e = &ENVELOPE;
+    let [t1, t2, t3, t4] = *theta;
+    let [_, n2, n3, n4] = *names;
+    let d = "safety.descent_accel";
+    bounded(d, descent_accel, "descent u1", (g + descent_accel) / t1)?;
+    let att = 25.0 * e.tilt + 10.0 * e.euler_rate;
+    bounded(n2, t2, "descent u2", att / t2)?;
+    bounded(n3, t3, "descent u3", att / t3)?;
+    bounded(n4, t4, "descent u4", 5.0 * e.euler_rate / t4)?;
+    Ok(())
 }
 
 /// One channel's command split into its three terms (w² units).
@@ -361,15 +467,26 @@ impl ArcController {
         &self.config
     }
 
-    /// Replace the inner-loop gains (validated; θ̂ and integrals kept).
+    /// Replace the inner-loop gains (validated with the rest of the configuration, the
+    /// finite-command proof included; θ̂ and integrals kept).
     pub fn set_gains(&mut self, gains: ArcGains) -> Result<(), Error> {
-        gains.validate()?;
-        self.config.gains = gains;
+        let cfg = ArcConfig {
+            gains,
+            ..self.config
+        };
+        cfg.validate()?;
+        self.config = cfg;
         Ok(())
     }
 
-    /// Replace the outer-loop gains (validated).
+    /// Replace the outer-loop gains (validated with the rest of the configuration, the
+    /// finite-command proof included).
     pub fn set_outer_gains(&mut self, outer: OuterPidGains) -> Result<(), Error> {
+        ArcConfig {
+            outer,
+            ..self.config
+        }
+        .validate()?;
         self.outer.set_gains(outer)?;
         self.config.outer = outer;
         Ok(())

@@ -5,6 +5,7 @@
 //! [`ReferenceSample`] go in, four rotor commands come out, and a status records what happened.
 
 pub mod arc;
+pub mod envelope;
 pub mod mixer;
 pub mod outer;
 pub mod pid;
@@ -13,6 +14,7 @@ pub mod supervisor;
 
 pub use crate::reference::ReferenceSample;
 pub use arc::{ArcConfig, ArcController, ArcGains, ArcStatus, Regressor, REGRESSORS};
+pub use envelope::{Envelope, ENVELOPE, TERM_LIMIT};
 pub use outer::OuterPidGains;
 pub use pid::{PidConfig, PidController, PidGains};
 

@@ -8,6 +8,8 @@
 //! Yaw: ψ̈_c = ψ̈_d + kpy wrap(ψ_d − ψ) + kdy (ψ̇_d − ψ̇), u4 = ψ̈_c/θ4,nom.
 //! The outer loop's desired tilt is used without its derivatives.
 
+use super::arc::descent_bounds;
+use super::envelope::{bounded, outer_bounds, ENVELOPE};
 use super::mixer::{mix, Mixed};
 use super::outer::{OuterInput, OuterPid, OuterPidGains};
 use super::supervisor::{descent_command, Decision, SafetyConfig, Supervisor};
@@ -75,7 +77,10 @@ impl PidConfig {
         }
     }
 
-    /// Validate every field.
+    /// Validate every field, then prove, as [`super::ArcConfig::validate`] does, that the laws
+    /// give finite commands over the flight box [`ENVELOPE`]: every intermediate bounded from
+    /// the gains, Θ_nom and g stays below 1e150 ([`Error::Unbounded`] names the field;
+    /// docs/derivation.md §17).
     pub fn validate(&self) -> Result<(), Error> {
         self.gains.validate()?;
         self.outer.validate()?;
@@ -84,7 +89,43 @@ impl PidConfig {
         for v in self.theta_nominal {
             positive("theta_nominal", v)?;
         }
-        Ok(())
+        self.prove_finite()
+    }
+
+    /// The finite-command proof of [`PidConfig::validate`].
+    fn prove_finite(&self) -> Result<(), Error> {
+        let (e, k, g) = (&ENVELOPE, &self.gains, self.g);
+        let [t1, t2, t3, t4] = self.theta_nominal;
+        let by = |f: &'static str, v: f64, t: &'static str, b: f64| bounded(f, v, t, b);
+        let nom = |t: &'static str, v: f64, b: f64| by("theta_nominal", v, t, b);
+        // Altitude: a_z = z̈_d − kpz e_z − kiz ∫e_z − kdz (ż − ż_d), u1 = (g + a_z)/θ1.
+        let pz = by("kpz", k.kpz, "kpz·e_z", k.kpz * e.position_error)?;
+        let dz = by("kdz", k.kdz, "kdz·ė_z", k.kdz * 2.0 * e.velocity)?;
+        let az = e.accel + pz + k.z_integral_limit + dz;
+        let az = by("z_integral_limit", k.z_integral_limit, "a_z", az)?;
+        nom("u1", t1, by("g", g, "g + a_z", g + az)? / t1)?;
+        // Roll and pitch on the outer loop's desired angle (its derivatives are formed too).
+        let o = outer_bounds(&self.outer, g)?;
+        let pa = by("kpa", k.kpa, "kpa·e", k.kpa * (o.value + e.tilt))?;
+        let da = by("kda", k.kda, "kda·φ̇", k.kda * e.euler_rate)?;
+        let a = by(
+            "att_integral_limit",
+            k.att_integral_limit,
+            "φ̈_c",
+            pa + k.att_integral_limit + da,
+        )?;
+        nom("u2", t2, a / t2)?;
+        nom("u3", t3, a / t3)?;
+        // Yaw: ψ̈_c = ψ̈_d + kpy wrap(ψ_d − ψ) + kdy (ψ̇_d − ψ̇), u4 = ψ̈_c/θ4.
+        let py = by("kpy", k.kpy, "kpy·e_ψ", k.kpy * core::f64::consts::PI)?;
+        let dy = by("kdy", k.kdy, "kdy·ė_ψ", k.kdy * (e.yaw_rate + e.euler_rate))?;
+        nom("u4", t4, (e.yaw_accel + py + dy) / t4)?;
+        descent_bounds(
+            &self.theta_nominal,
+            &["theta_nominal"; 4],
+            g,
+            self.safety.descent_accel,
+        )
     }
 }
 
@@ -317,5 +358,37 @@ mod tests {
             PidController::new(cfg),
             Err(Error::NotPositive { field: "kdz", .. })
         ));
+    }
+
+    #[test]
+    fn gains_that_overflow_the_law_are_refused_naming_the_field() {
+        // Issue 17: accepted, then every step rejected. The proof refuses them up front.
+        let v = Vehicle::qball2();
+        let field = |cfg: PidConfig| match PidController::new(cfg) {
+            Err(Error::Unbounded { field, .. }) => Some(field),
+            _ => None,
+        };
+        let mut cfg = PidConfig::for_vehicle(&v);
+        cfg.gains.kpz = 1e160;
+        cfg.gains.kdz = 1e160;
+        assert_eq!(field(cfg), Some("kpz"));
+        let mut cfg = PidConfig::for_vehicle(&v);
+        cfg.theta_nominal = [5e-324; 4];
+        assert_eq!(field(cfg), Some("theta_nominal"));
+        let mut cfg = PidConfig::for_vehicle(&v);
+        cfg.g = 1e300;
+        assert_eq!(field(cfg), Some("g"));
+        let mut cfg = PidConfig::for_vehicle(&v);
+        cfg.gains.kda = 1e300;
+        assert_eq!(field(cfg), Some("kda"));
+        // The defaults and the tuned gains (python/quadarc/data/tuned_gains.json) pass.
+        let mut cfg = PidConfig::for_vehicle(&v);
+        assert!(PidController::new(cfg).is_ok());
+        cfg.gains.kpa = 157.08117610110676;
+        cfg.gains.kia = 31.416235220221353;
+        cfg.gains.kda = 25.066405893235412;
+        cfg.gains.kpz = 12.705407410843566;
+        cfg.outer.kp = 1.749196066013549;
+        assert!(PidController::new(cfg).is_ok());
     }
 }

@@ -514,3 +514,215 @@ fn desired_regressor_does_not_see_the_measured_state() {
 fn desired_estimates_never_leave_their_box_and_commands_stay_finite() {
     assert!(fly_random_inputs(desired_ctrl(), 987654321) > 1000);
 }
+
+// The finite-command proof of ArcConfig::validate (issue 17: "accepted, then never flies").
+
+fn unbounded_field(r: Result<ArcController, Error>) -> Option<(&'static str, f64)> {
+    match r {
+        Err(Error::Unbounded { field, value, .. }) => Some((field, value)),
+        _ => None,
+    }
+}
+
+#[test]
+fn gains_that_overflow_the_law_are_refused_naming_the_field() {
+    let v = Vehicle::qball2();
+    let mut cfg = ArcConfig::for_vehicle(&v);
+    cfg.gains.k1 = 1e160;
+    cfg.gains.k2 = 1e160;
+    let err = ArcController::new(cfg).unwrap_err();
+    assert_eq!(unbounded_field(Err(err)), Some(("k1", 1e160)));
+    let msg = std::format!("{err}");
+    assert!(
+        msg.starts_with("k1 must") && msg.contains("got 1e160"),
+        "{msg}"
+    );
+    // One gain at a time, in each channel, and through set_gains.
+    for (name, set) in [
+        ("k2", (|g: &mut ArcGains| g.k2 = 1e200) as fn(&mut ArcGains)),
+        ("eps1", |g| g.eps1 = 1e-300),
+        ("gamma1", |g| g.gamma1 = 1e300),
+        ("k5", |g| g.k5 = 1e200),
+        ("k6", |g| g.k6 = 1e300),
+        ("eps3", |g| g.eps3 = 1e-300),
+        ("k11", |g| g.k11 = 1e200),
+        ("eps4", |g| g.eps4 = 1e-300),
+    ] {
+        let mut gains = ArcGains::default();
+        set(&mut gains);
+        let cfg = ArcConfig {
+            gains,
+            ..ArcConfig::for_vehicle(&v)
+        };
+        assert_eq!(
+            unbounded_field(ArcController::new(cfg)).map(|f| f.0),
+            Some(name)
+        );
+        let mut c = ctrl();
+        assert!(matches!(c.set_gains(gains), Err(Error::Unbounded { field, .. }) if field == name));
+        assert_eq!(c.config().gains, ArcGains::default());
+    }
+    // The desired regressor's rows are proved only when they are in the law.
+    let mut gains = ArcGains {
+        kn1: 1e300,
+        ..ArcGains::default()
+    };
+    let cfg = ArcConfig {
+        gains,
+        ..ArcConfig::for_vehicle(&v)
+    };
+    assert!(ArcController::new(cfg).is_ok());
+    gains = gains.with_regressor(Regressor::Desired);
+    let cfg = ArcConfig {
+        gains,
+        ..ArcConfig::for_vehicle(&v)
+    };
+    assert_eq!(
+        unbounded_field(ArcController::new(cfg)).map(|f| f.0),
+        Some("kn1")
+    );
+}
+
+#[test]
+fn bounds_and_gravity_that_overflow_the_law_are_refused() {
+    let v = Vehicle::qball2();
+    let mut cfg = ArcConfig::for_vehicle(&v);
+    cfg.theta_min = [5e-324; 4];
+    cfg.theta0 = [5e-324; 4];
+    assert_eq!(
+        unbounded_field(ArcController::new(cfg)),
+        Some(("theta_min[0]", 5e-324))
+    );
+    let mut c = ctrl();
+    let before = *c.config();
+    assert!(matches!(
+        c.set_bounds([5e-324; 4], before.theta_max, [5e-324; 4]),
+        Err(Error::Unbounded {
+            field: "theta_min[0]",
+            ..
+        })
+    ));
+    assert_eq!(*c.config(), before);
+    let mut cfg = ArcConfig::for_vehicle(&v);
+    cfg.theta_max[2] = 1e300;
+    assert_eq!(
+        unbounded_field(ArcController::new(cfg)).map(|f| f.0),
+        Some("theta_max[2]")
+    );
+    let mut cfg = ArcConfig::for_vehicle(&v);
+    cfg.g = 1e300;
+    assert_eq!(unbounded_field(ArcController::new(cfg)), Some(("g", 1e300)));
+    let mut cfg = ArcConfig::for_vehicle(&v);
+    cfg.outer.tilt_max = 1e-300;
+    assert_eq!(
+        unbounded_field(ArcController::new(cfg)).map(|f| f.0),
+        Some("outer.tilt_max")
+    );
+    let mut c = ctrl();
+    let outer = OuterPidGains {
+        kd: 1e300,
+        ..c.config().outer
+    };
+    assert!(matches!(
+        c.set_outer_gains(outer),
+        Err(Error::Unbounded {
+            field: "outer.kd",
+            ..
+        })
+    ));
+}
+
+/// Every corner of the flight box (position errors ±2 m, velocities ±5 m/s, tilt ±1 rad, Euler
+/// rates up to 10 rad/s, reference derivatives at their bounds) with the given controller:
+/// every step gives a finite u and no rejection.
+fn fly_box_corners(mut c: ArcController) {
+    let e = ENVELOPE;
+    let mut n = 0;
+    for bits in 0u32..(1 << 10) {
+        let s = |i: u32| if bits & (1 << i) != 0 { 1.0 } else { -1.0 };
+        let euler = [s(0) * e.tilt, s(1) * e.tilt, 3.0];
+        // Body rates whose Euler rates stay within 10 rad/s at 1 rad of tilt.
+        let rates = [s(2) * 2.0, s(3) * 2.0, s(4) * 2.0];
+        let m = Measurement {
+            position: [
+                s(5) * e.position_error,
+                -s(5) * e.position_error,
+                1.0 + s(6) * e.position_error,
+            ],
+            velocity: [s(7) * e.velocity, s(8) * e.velocity, -s(7) * e.velocity],
+            euler,
+            body_rates: body_rates(euler[0], euler[1], rates.into()).into(),
+        };
+        assert!(m.euler_rates().iter().all(|r| r.abs() <= e.euler_rate));
+        let d = |v: f64, a: f64| [0.0, -v, s(9) * a, -s(9) * e.jerk];
+        let r = ReferenceSample {
+            x: d(s(8) * e.velocity, e.accel),
+            y: d(s(7) * e.velocity, e.accel),
+            z: [1.0, s(6) * e.velocity, s(9) * e.accel, 0.0],
+            psi: [0.0, s(2) * e.yaw_rate, s(3) * e.yaw_accel, 0.0],
+        };
+        c.reset();
+        c.step(&m, &r, 1e-3);
+        assert!(!c.status().has(flags::INPUT_REJECTED), "corner {bits:#b}");
+        assert!(c.status().u.iter().all(|u| u.is_finite()));
+        n += 1;
+    }
+    assert_eq!(n, 1024);
+}
+
+#[test]
+fn accepted_configurations_fly_the_whole_box() {
+    let v = Vehicle::qball2();
+    fly_box_corners(ctrl());
+    fly_box_corners(desired_ctrl());
+    // Near the edge of what the proof accepts: huge, yet every corner is still finite.
+    let mut cfg = ArcConfig::for_vehicle(&v);
+    cfg.gains.k1 = 1e40;
+    cfg.gains.k2 = 1e40;
+    cfg.gains.k6 = 1e60;
+    fly_box_corners(ArcController::new(cfg).unwrap());
+    cfg.gains = cfg.gains.with_regressor(Regressor::Desired);
+    cfg.gains.kn1 = 1e30;
+    fly_box_corners(ArcController::new(cfg).unwrap());
+    let mut cfg = ArcConfig::for_vehicle(&v);
+    cfg.theta_min = [1e-40; 4];
+    cfg.theta0 = [1e-40; 4];
+    fly_box_corners(ArcController::new(cfg).unwrap());
+}
+
+#[test]
+fn realistic_configurations_are_accepted() {
+    // The paper's gains with the default box, its ±50 % variations, the tuned outer loop
+    // (python/quadarc/data/tuned_gains.json) and the desired-compensation rows.
+    let v = Vehicle::qball2();
+    let tuned = OuterPidGains {
+        kp: 0.8502221034966289,
+        ki: 0.4725537441367993,
+        kd: 0.5099085795307736,
+        ..OuterPidGains::default_for(v.g())
+    };
+    for outer in [OuterPidGains::default_for(v.g()), tuned] {
+        for f in [0.5, 1.0, 2.0] {
+            for r in [Regressor::Measured, Regressor::Desired] {
+                let d = ArcGains::default();
+                let gains = ArcGains {
+                    k1: d.k1 * f,
+                    k6: d.k6 * f,
+                    eps1: d.eps1 / f,
+                    eps4: d.eps4 / f,
+                    gamma2: d.gamma2 * f,
+                    ks1: 3.0 * f,
+                    kn2: f,
+                    ..d
+                }
+                .with_regressor(r);
+                let cfg = ArcConfig {
+                    gains,
+                    outer,
+                    ..ArcConfig::for_vehicle(&v)
+                };
+                assert!(ArcController::new(cfg).is_ok(), "{f} {r:?}");
+            }
+        }
+    }
+}
