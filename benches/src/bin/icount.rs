@@ -4,7 +4,8 @@
 //! the count excludes the set-up (flying the paper's simulation to the stretch measured) and
 //! the process start.
 //!
-//! Usage: `icount <case>` with case one of `arc_step`, `arc_step_desired`, `arc_step_maneuver`,
+//! Usage: `icount <case>` with case one of `arc_step`, `arc_step_desired`, `arc_step_ffi`,
+//! `arc_step_maneuver`,
 //! `closed_loop_step`, `closed_loop_step_maneuver`, `closed_loop_step_sensing`, `estimator_step`,
 //! `prefilter_update`, `rk4_step`;
 //! prints the function to collect in and the number of calls it makes, so the script divides
@@ -76,6 +77,72 @@ fn run(case: &str) -> Option<bool> {
             c.set_gains(c.config().gains.with_regressor(Regressor::Desired))
                 .ok()?;
             arc_steps(c, &recorded_inputs(T0, N))
+        }
+        "arc_step_ffi" => {
+            // arc_step through the C ABI (`arc_controller_step`: pointer checks, the handle's
+            // tag and configuration checksum, the conversions): the default controller fed the
+            // flight's own inputs from t = 0, so that it reaches T0 in the state `arc_step`
+            // measures from.
+            let n_warm = (T0 / DT).round() as u64;
+            let inputs = recorded_inputs(0.0, n_warm + N);
+            let mut v = arc_ffi::ArcVehicle::default();
+            let mut cfg = arc_ffi::ArcConfig::default();
+            // SAFETY: valid pointers to writable values.
+            let ok = unsafe {
+                arc_ffi::arc_vehicle_qball2(&mut v) == arc_ffi::ARC_OK
+                    && arc_ffi::arc_config_default(&v, &mut cfg) == arc_ffi::ARC_OK
+            };
+            let size = arc_ffi::arc_controller_size();
+            let mut mem = vec![0u64; size.div_ceil(8)];
+            let mut h = std::ptr::null_mut();
+            // SAFETY: an 8-byte aligned block of at least `size` bytes, owned here.
+            let ok = ok
+                && unsafe {
+                    arc_ffi::arc_controller_init(
+                        mem.as_mut_ptr().cast(),
+                        mem.len() * 8,
+                        &cfg,
+                        &mut h,
+                    )
+                } == arc_ffi::ARC_OK;
+            let to_c = |m: &arc_core::Measurement, r: &arc_core::control::ReferenceSample| {
+                (
+                    arc_ffi::ArcMeasurement {
+                        position: m.position,
+                        velocity: m.velocity,
+                        euler: m.euler,
+                        body_rates: m.body_rates,
+                    },
+                    arc_ffi::ArcReference {
+                        x: r.x,
+                        y: r.y,
+                        z: r.z,
+                        psi: r.psi,
+                    },
+                )
+            };
+            let c_inputs: Vec<_> = inputs
+                .meas
+                .iter()
+                .zip(&inputs.refs)
+                .map(|(m, r)| to_c(m, r))
+                .collect();
+            let (warm, measured) = c_inputs.split_at(n_warm as usize);
+            let mut w = arc_ffi::ArcCommands::default();
+            let mut codes = 0;
+            // SAFETY: h is the handle just initialised in `mem`, which outlives these calls.
+            let mut step = |(m, r): &(arc_ffi::ArcMeasurement, arc_ffi::ArcReference)| unsafe {
+                arc_ffi::arc_controller_step(h, black_box(m), black_box(r), black_box(DT), &mut w)
+            };
+            for s in warm {
+                codes |= step(s);
+            }
+            icount_measured(&mut || {
+                for s in measured {
+                    codes |= step(s);
+                }
+            });
+            ok && codes == arc_ffi::ARC_OK && black_box(w.w[0]).is_finite()
         }
         "arc_step_maneuver" => arc_steps(
             controller_of(&maneuver_flight_at(T_MANEUVER))?,
@@ -167,7 +234,7 @@ fn main() -> ExitCode {
         }
         None => {
             eprintln!(
-                "usage: icount arc_step|arc_step_maneuver|closed_loop_step|\
+                "usage: icount arc_step|arc_step_desired|arc_step_ffi|arc_step_maneuver|closed_loop_step|\
                  closed_loop_step_maneuver|closed_loop_step_sensing|estimator_step|prefilter_update|\
                  rk4_step"
             );

@@ -200,6 +200,9 @@ pub trait ParamSet: Default {
     const TABLE: &'static [ParamInfo];
     /// Every component in table order, into `out` (as many as both hold).
     fn values(&self, out: &mut [f64]);
+    /// Fold `f` over every component in table order, without a copy (the C ABI's checksum of
+    /// a handle's configuration).
+    fn fold_values<A>(&self, init: A, f: impl FnMut(A, f64) -> A) -> A;
     /// Set components in table order from `values` (as many as it holds; the rest keep their
     /// values).
     fn set_values(&mut self, values: &[f64]);
@@ -381,6 +384,17 @@ macro_rules! param_set {
                         *o = *v;
                     }
                 )+
+            }
+
+            #[inline]
+            fn fold_values<A>(&self, init: A, mut f: impl FnMut(A, f64) -> A) -> A {
+                let mut acc = init;
+                $(
+                    for v in $crate::params::Value::as_slice(&self.$field) {
+                        acc = f(acc, *v);
+                    }
+                )+
+                acc
             }
 
             fn set_values(&mut self, values: &[f64]) {

@@ -52,7 +52,9 @@
 // The memory block given to an `*_init` function is smaller than `*_size()`. Nothing was done.
 #define ARC_ERR_TOO_SMALL -3
 
-// The handle does not point at an initialised instance of that kind. Nothing was done.
+// The handle does not point at an initialised instance of that kind, or (a controller's) its
+// configuration no longer matches the checksum kept with its tag: the block was overwritten,
+// e.g. by an overlapping `*_init` or a stray write. Nothing was done.
 #define ARC_ERR_NOT_INITIALIZED -4
 
 // A value was refused (non-finite, out of range, bounds out of order, ...). Nothing was done.

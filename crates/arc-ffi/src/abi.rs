@@ -31,7 +31,9 @@ pub const ARC_ERR_NULL: i32 = -1;
 pub const ARC_ERR_MISALIGNED: i32 = -2;
 /// The memory block given to an `*_init` function is smaller than `*_size()`. Nothing was done.
 pub const ARC_ERR_TOO_SMALL: i32 = -3;
-/// The handle does not point at an initialised instance of that kind. Nothing was done.
+/// The handle does not point at an initialised instance of that kind, or (a controller's) its
+/// configuration no longer matches the checksum kept with its tag: the block was overwritten,
+/// e.g. by an overlapping `*_init` or a stray write. Nothing was done.
 pub const ARC_ERR_NOT_INITIALIZED: i32 = -4;
 /// A value was refused (non-finite, out of range, bounds out of order, ...). Nothing was done.
 pub const ARC_ERR_INVALID: i32 = -5;

@@ -30,6 +30,21 @@ unsafe fn get<'a>(c: *mut ArcController) -> Res<&'a mut ctl::ArcController> {
     unsafe { slot(c, MAGIC_CONTROLLER) }
 }
 
+/// Change the configuration behind `c` with `f`, then record its new checksum.
+///
+/// # Safety
+/// As for [`get`].
+unsafe fn change(
+    c: *mut ArcController,
+    f: impl FnOnce(&mut ctl::ArcController) -> Res<()>,
+) -> Res<i32> {
+    // SAFETY: the caller's contract.
+    let s = unsafe { sealed_slot::<ctl::ArcController, _>(c, MAGIC_CONTROLLER) }?;
+    let r = f(&mut s.value);
+    s.reseal();
+    r.map(|()| ARC_OK)
+}
+
 /// See [`arc_controller_reset`](super::arc_controller_reset).
 ///
 /// # Safety
@@ -49,10 +64,9 @@ pub unsafe fn reset(c: *mut ArcController) -> i32 {
 pub unsafe fn set_gains(c: *mut ArcController, gains: *const ArcGains) -> i32 {
     // SAFETY: the caller's contract.
     code((|| unsafe {
-        let c = get(c)?;
+        get(c)?;
         let g = read_in(gains)?.to_core();
-        c.set_gains(g).map_err(invalid)?;
-        Ok(ARC_OK)
+        change(c, |c| c.set_gains(g).map_err(invalid))
     })())
 }
 
@@ -63,10 +77,9 @@ pub unsafe fn set_gains(c: *mut ArcController, gains: *const ArcGains) -> i32 {
 pub unsafe fn set_outer_gains(c: *mut ArcController, outer: *const ArcOuterGains) -> i32 {
     // SAFETY: the caller's contract.
     code((|| unsafe {
-        let c = get(c)?;
+        get(c)?;
         let o = read_in(outer)?.to_core();
-        c.set_outer_gains(o).map_err(invalid)?;
-        Ok(ARC_OK)
+        change(c, |c| c.set_outer_gains(o).map_err(invalid))
     })())
 }
 
@@ -77,11 +90,12 @@ pub unsafe fn set_outer_gains(c: *mut ArcController, outer: *const ArcOuterGains
 pub unsafe fn set_bounds(c: *mut ArcController, bounds: *const ArcBounds) -> i32 {
     // SAFETY: the caller's contract.
     code((|| unsafe {
-        let c = get(c)?;
+        get(c)?;
         let b = read_in(bounds)?;
-        c.set_bounds(b.theta_min, b.theta_max, b.theta0)
-            .map_err(invalid)?;
-        Ok(ARC_OK)
+        change(c, |c| {
+            c.set_bounds(b.theta_min, b.theta_max, b.theta0)
+                .map_err(invalid)
+        })
     })())
 }
 

@@ -3,11 +3,67 @@
 
 use super::*;
 
-/// What an `*_init` function writes into the caller's block: a tag, then the value.
+/// What an `*_init` function writes into the caller's block: a tag, the checksum of the
+/// value's configuration ([`Integrity`]), then the value. Both are checked on every call.
 #[repr(C)]
 pub(crate) struct Slot<T> {
     pub(crate) magic: u64,
+    pub(crate) sum: u64,
     pub(crate) value: T,
+}
+
+/// The part of an instance a handle's integrity check covers: its configuration, which no call
+/// but the `*_set_*` ones changes (not its state, which every step changes). A block that an
+/// overlapping `*_init` or a stray write has changed there no longer matches its checksum.
+pub(crate) trait Integrity {
+    /// The checksum of the configuration (0: nothing covered).
+    fn checksum(&self) -> u64 {
+        0
+    }
+}
+
+impl Integrity for Plant {}
+impl Integrity for ReferenceGenerator {}
+impl Integrity for TranslationalEstimator {}
+
+impl Integrity for ctl::ArcController {
+    /// A rotate-and-add checksum over the configuration: every gain, bound, g and safety row.
+    fn checksum(&self) -> u64 {
+        let c = self.config();
+        let h = c.gains.fold_values(SEED, mix);
+        let h = c.outer.fold_values(h, mix);
+        let h = c.safety.fold_values(h, mix);
+        let h = c
+            .theta_min
+            .iter()
+            .chain(&c.theta_max)
+            .chain(&c.theta0)
+            .fold(h, |h, x| mix(h, *x));
+        let h = mix(h, c.g);
+        let h = h
+            .rotate_left(5)
+            .wrapping_add(usize::from(c.safety.land_detector));
+        h as u64
+    }
+}
+
+/// The checksum's starting value (any non-zero constant).
+const SEED: usize = 0x9e37_79b9;
+
+/// One step of the checksum: h ← rotl(h, 5) + w for each native word w of `x`'s bits (one on a
+/// 64-bit target, two on the Cortex-A9). No multiplication, so that it costs about one
+/// instruction and a load per word on both (a 64-bit FNV-1a costs eight on the A9): every
+/// single changed word changes the sum, and the carries make it order- and position-dependent.
+#[inline]
+fn mix(mut h: usize, x: f64) -> usize {
+    let bits = x.to_bits();
+    for i in 0..size_of::<u64>() / size_of::<usize>() {
+        // i · usize::BITS < 64: the shift never overflows, and `as` keeps that word.
+        h = h
+            .rotate_left(5)
+            .wrapping_add((bits >> (i as u32 * usize::BITS)) as usize);
+    }
+    h
 }
 
 pub(crate) const MAGIC_CONTROLLER: u64 = u64::from_le_bytes(*b"arc-ctl1");
@@ -68,7 +124,7 @@ pub(crate) unsafe fn read_in<T: Copy>(p: *const T) -> Res<T> {
 
 /// # Safety
 /// `mem` is null or points at `size` writable bytes.
-pub(crate) unsafe fn init_slot<T, H>(
+pub(crate) unsafe fn init_slot<T: Integrity, H>(
     mem: *mut c_void,
     size: usize,
     magic: u64,
@@ -85,7 +141,8 @@ pub(crate) unsafe fn init_slot<T, H>(
         Ok(value) => {
             // SAFETY: non-null, aligned and large enough; the caller promises it is writable.
             unsafe {
-                p.write(Slot { magic, value });
+                let sum = value.checksum();
+                p.write(Slot { magic, sum, value });
                 out.write(p.cast::<H>());
             }
             Ok(ARC_OK)
@@ -99,12 +156,25 @@ pub(crate) unsafe fn init_slot<T, H>(
     }
 }
 
-/// The instance behind a handle.
+/// The instance behind a handle: its tag and its configuration's checksum must match.
 ///
 /// # Safety
 /// `h` is null or points at memory at least as large as `Slot<T>` that the caller owns; if it
 /// carries the tag it was written by `init_slot` and is not used concurrently.
-pub(crate) unsafe fn slot<'a, T, H>(h: *mut H, magic: u64) -> Res<&'a mut T> {
+pub(crate) unsafe fn slot<'a, T: Integrity, H>(h: *mut H, magic: u64) -> Res<&'a mut T> {
+    // SAFETY: the caller's contract.
+    unsafe { sealed_slot(h, magic) }.map(|s| &mut s.value)
+}
+
+/// The slot behind a handle, checked as in [`slot`], for the calls that change the
+/// configuration (they [`Slot::reseal`] it after).
+///
+/// # Safety
+/// As for [`slot`].
+pub(crate) unsafe fn sealed_slot<'a, T: Integrity, H>(
+    h: *mut H,
+    magic: u64,
+) -> Res<&'a mut Slot<T>> {
     let p = h.cast::<Slot<T>>();
     check(p.cast_const())?;
     // SAFETY: non-null and aligned; the tag is a plain integer.
@@ -112,6 +182,17 @@ pub(crate) unsafe fn slot<'a, T, H>(h: *mut H, magic: u64) -> Res<&'a mut T> {
     if tag != magic {
         return Err(ARC_ERR_NOT_INITIALIZED);
     }
-    // SAFETY: the tag says `init_slot` wrote a `T` here.
-    Ok(unsafe { &mut (*p).value })
+    // SAFETY: the tag says `init_slot` wrote a `Slot<T>` here.
+    let s = unsafe { &mut *p };
+    if s.sum != s.value.checksum() {
+        return Err(ARC_ERR_NOT_INITIALIZED);
+    }
+    Ok(s)
+}
+
+impl<T: Integrity> Slot<T> {
+    /// Record the checksum of the configuration as it is now (after a `*_set_*` call).
+    pub(crate) fn reseal(&mut self) {
+        self.sum = self.value.checksum();
+    }
 }

@@ -980,3 +980,74 @@ fn non_zero_reserved_fields_are_refused() {
         assert_eq!(code, ARC_ERR_INVALID);
     }
 }
+
+#[test]
+fn an_overlapping_init_corrupts_the_first_handle_which_then_refuses_every_call() {
+    // The reproduction: a second controller initialised at mem + 16 overwrites the
+    // first one's body (not its tag); the first handle must notice.
+    let size = arc_controller_size();
+    let mut mem = block(size + 16);
+    let h1 = controller(&mut mem);
+    let (m, r) = hover_input();
+    let mut w = ArcCommands::default();
+    let mut st = ArcStatus::default();
+    let mut cfg = ArcConfig::default();
+    unsafe {
+        assert_eq!(arc_controller_step(h1, &m, &r, 1e-3, &mut w), ARC_OK);
+        let mut h2 = core::ptr::null_mut();
+        let at16 = mem.as_mut_ptr().cast::<u8>().add(16).cast::<c_void>();
+        assert_eq!(
+            arc_controller_init(at16, size, &default_config(), &mut h2),
+            ARC_OK
+        );
+        let w_before = w;
+        assert_eq!(
+            arc_controller_step(h1, &m, &r, 1e-3, &mut w),
+            ARC_ERR_NOT_INITIALIZED
+        );
+        assert_eq!(w, w_before, "nothing written");
+        assert_eq!(arc_controller_status(h1, &mut st), ARC_ERR_NOT_INITIALIZED);
+        assert_eq!(arc_controller_config(h1, &mut cfg), ARC_ERR_NOT_INITIALIZED);
+        assert_eq!(arc_controller_reset(h1), ARC_ERR_NOT_INITIALIZED);
+        let g = default_config().gains;
+        assert_eq!(arc_controller_set_gains(h1, &g), ARC_ERR_NOT_INITIALIZED);
+        // The second handle is whole and flies.
+        assert_eq!(arc_controller_step(h2, &m, &r, 1e-3, &mut w), ARC_OK);
+    }
+}
+
+#[test]
+fn a_stray_write_into_the_configuration_is_noticed_and_set_calls_keep_the_seal() {
+    let mut mem = block(arc_controller_size());
+    let h = controller(&mut mem);
+    let (m, r) = hover_input();
+    let mut w = ArcCommands::default();
+    let cfg = default_config();
+    unsafe {
+        // Changes through the API keep the handle whole.
+        let mut g = cfg.gains;
+        g.k2 = 3.0;
+        assert_eq!(arc_controller_set_gains(h, &g), ARC_OK);
+        let mut o = cfg.outer;
+        o.tilt_max = 0.3;
+        assert_eq!(arc_controller_set_outer_gains(h, &o), ARC_OK);
+        let mut b = cfg.bounds;
+        b.theta0[0] = b.theta_max[0];
+        assert_eq!(arc_controller_set_bounds(h, &b), ARC_OK);
+        assert_eq!(arc_controller_step(h, &m, &r, 1e-3, &mut w), ARC_OK);
+        // One bit of g flipped in place (found by its value: g is stored once in the body).
+        let words = mem.as_mut_ptr();
+        let n = arc_controller_size() / 8;
+        let at = (2..n)
+            .find(|&i| f64::from_bits(*words.add(i)) == cfg.g)
+            .unwrap_or(0);
+        assert!(at >= 2, "g in the body");
+        *words.add(at) ^= 1;
+        assert_eq!(
+            arc_controller_step(h, &m, &r, 1e-3, &mut w),
+            ARC_ERR_NOT_INITIALIZED
+        );
+        *words.add(at) ^= 1;
+        assert_eq!(arc_controller_step(h, &m, &r, 1e-3, &mut w), ARC_OK);
+    }
+}
