@@ -283,16 +283,19 @@ fn disturbances_beyond_the_acceleration_bound_are_refused_by_name() {
         torque: Vector3::zeros(),
     };
     let e = p.set_disturbance(huge).unwrap_err();
-    assert!(e.to_string().contains("disturbance.force"), "{e}");
+    assert!(
+        matches!(e, Error::OutOfRange { field, .. } if field.starts_with("disturbance.force")),
+        "{e:?}"
+    );
     let spin = Disturbance {
         force: Vector3::zeros(),
         torque: Vector3::new(0.0, 0.0, 1e6),
     };
-    assert!(p
-        .set_wind(spin)
-        .unwrap_err()
-        .to_string()
-        .contains("wind.torque"));
+    let e = p.set_wind(spin).unwrap_err();
+    assert!(
+        matches!(e, Error::OutOfRange { field, .. } if field.starts_with("wind.torque")),
+        "{e:?}"
+    );
     // At the bound: accepted, and a step stays finite.
     let m = p.total_mass();
     let edge = Disturbance {

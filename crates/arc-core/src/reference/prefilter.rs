@@ -273,7 +273,10 @@ mod tests {
         // ω h = 1 is inside the range, but ω⁸ underflows and hᵏ overflows (issue 17: this
         // used to be accepted and then yield NaN).
         let e = Prefilter::new(1e-300, 1e300).unwrap_err();
-        assert!(e.to_string().contains("filter_bandwidth with dt"), "{e}");
+        assert!(
+            matches!(e, Error::NotFinite { field, .. } if field.starts_with("filter_bandwidth with dt")),
+            "{e:?}"
+        );
         assert!(Prefilter::new(1e-40, 1e-3).is_err()); // ω⁸ = 1e-320: subnormal
                                                        // The extremes of ordinary use still build, with finite outputs.
         for (w, h) in [(1e-3, 1e-4), (1e3, 1e-4), (4.0, 1e-5)] {

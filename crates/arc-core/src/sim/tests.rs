@@ -134,6 +134,9 @@ fn a_scripted_disturbance_the_plant_would_refuse_is_refused_with_the_flight() {
         )
     };
     let e = build(1e308).err().unwrap();
-    assert!(e.to_string().contains("disturbance.force"), "{e}");
+    assert!(
+        matches!(e, Error::OutOfRange { field, .. } if field.starts_with("disturbance.force")),
+        "{e:?}"
+    );
     assert!(build(5.0).is_ok());
 }
