@@ -7,7 +7,7 @@
 //! below the floor when the floor is on.
 #![no_main]
 
-use arc_core::{Disturbance, Payload, Plant, Vehicle};
+use arc_core::{Disturbance, Error, Payload, Plant, Vehicle};
 use libfuzzer_sys::fuzz_target;
 use nalgebra::Matrix3;
 use quadarc_fuzz::{between, within, Input};
@@ -82,7 +82,9 @@ fn payload(inp: &mut Input, plant: &mut Plant) -> bool {
     }
 }
 
-fn disturbance(inp: &mut Input, plant: &mut Plant) -> bool {
+/// Set a disturbance from the input; returns whether the plant's disturbance is now sane.
+/// `body_sane`: the vehicle and its payload are in the sane domain.
+fn disturbance(inp: &mut Input, plant: &mut Plant, body_sane: bool) -> bool {
     let f: [f64; 3] = inp.values(-20.0, 20.0);
     let t: [f64; 3] = inp.values(-2.0, 2.0);
     let sane = within(&f, 20.0) && within(&t, 2.0);
@@ -91,7 +93,23 @@ fn disturbance(inp: &mut Input, plant: &mut Plant) -> bool {
         torque: t.into(),
     });
     let finite = f.iter().chain(&t).all(|x| x.is_finite());
-    assert_eq!(r.is_ok(), finite, "set_disturbance({f:?}, {t:?}) = {r:?}");
+    // Refused: anything not finite, and finite loads beyond the plant's acceleration bound
+    // (MAX_ACCELERATION; on an extreme vehicle even a small torque can be); taken: every sane
+    // load on a sane body.
+    match &r {
+        Ok(()) => assert!(
+            finite,
+            "set_disturbance({f:?}, {t:?}) took a non-finite load"
+        ),
+        Err(Error::OutOfRange { field, .. }) if finite => {
+            assert!(field.starts_with("disturbance."), "{r:?}");
+            assert!(
+                !(sane && body_sane),
+                "a sane disturbance was refused: {f:?}, {t:?}: {r:?}"
+            );
+        }
+        Err(e) => assert!(!finite, "set_disturbance({f:?}, {t:?}) = {e:?}"),
+    }
     // The disturbance in force: the new one if it was taken, else the previous one.
     let d = plant.disturbance();
     let now = within(d.force.as_slice(), 20.0) && within(d.torque.as_slice(), 2.0);
@@ -151,7 +169,10 @@ fuzz_target!(|data: &[u8]| {
                 plant.release();
                 sane.payload = true;
             }
-            2 => sane.disturbance = disturbance(&mut inp, &mut plant),
+            2 => {
+                let body_sane = sane.vehicle && sane.payload;
+                sane.disturbance = disturbance(&mut inp, &mut plant, body_sane);
+            }
             3 => {
                 let e: [f64; 4] = inp.values(0.0, 1.0);
                 let r = plant.set_rotor_efficiency(e);
