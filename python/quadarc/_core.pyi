@@ -10,6 +10,7 @@ __version__: str
 OUTCOMES: tuple[str, ...]
 MAX_THREADS: int
 MAX_SUBSTEPS: int
+FLAG_BITS: dict[str, int]
 __all__ = [
     "ArcController",
     "ParameterError",
@@ -21,6 +22,7 @@ __all__ = [
     "OUTCOMES",
     "MAX_THREADS",
     "MAX_SUBSTEPS",
+    "FLAG_BITS",
     "outcome_limits",
     "TranslationalEstimator",
     "estimator_defaults",

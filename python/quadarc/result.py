@@ -15,7 +15,7 @@ from typing import Any, Iterator, Mapping
 
 import numpy as np
 
-from quadarc import plotting
+from quadarc import _core, plotting
 from quadarc._files import atomic_write
 from quadarc._json import from_json, to_json
 
@@ -99,11 +99,18 @@ class FlightResult:
         raise ValueError(f"unknown series {name!r}; expected a state name {STATE_NAMES} or x_ref, y_ref, z_ref, psi_ref")
 
     def to_pandas(self) -> Any:
-        """The logs as a pandas DataFrame indexed by time (needs pandas)."""
+        """Every logged signal as a pandas DataFrame indexed by time (needs pandas:
+        ``pip install "quadarc[pandas]"``). Columns: the state (``x`` … ``r``; ``phi``, ``theta``,
+        ``psi`` are roll, pitch, yaw), the measurement the controller saw (``meas_x`` …, NaN where
+        the position was stale), each reference and its derivatives, the setpoints, the commands
+        (``w1`` …) and those the rotors got (``w_applied1`` …), the estimates ``theta_hat1`` … of the
+        design model's Θ (not the pitch angle) and the truth ``theta_true1`` …, the virtual
+        inputs, the errors, the desired tilt, the payload mass, the raw ``flags`` and one boolean
+        column per flag (``flag_input_rejected`` …, from ``quadarc._core.FLAG_BITS``)."""
         try:
             import pandas as pd
         except ImportError as e:  # pragma: no cover - depends on the environment
-            raise ImportError("to_pandas() needs pandas: pip install pandas") from e
+            raise ImportError('to_pandas() needs pandas: pip install "quadarc[pandas]"') from e
         log = self._need_log()
         for k in ("t", "state", "reference", "setpoint", "w", "theta_hat", "theta_true", "u", "errors",
                   "desired_tilt", "flags", "payload_mass"):
@@ -111,12 +118,18 @@ class FlightResult:
         cols: dict[str, np.ndarray] = {}
         for i, n in enumerate(STATE_NAMES):
             cols[n] = log["state"][:, i]
+        if "measurement" in log:
+            for i, n in enumerate(STATE_NAMES):
+                cols[f"meas_{n}"] = self._field("measurement")[:, i]
         for i, ch in enumerate(("x", "y", "z", "psi")):
             for k, suffix in enumerate(("ref", "ref_d1", "ref_d2", "ref_d3")):
                 cols[f"{ch}_{suffix}"] = log["reference"][:, i, k]
             cols[f"{ch}_setpoint"] = log["setpoint"][:, i]
+        applied = self._field("w_applied") if "w_applied" in log else None
         for i in range(4):
             cols[f"w{i + 1}"] = log["w"][:, i]
+            if applied is not None:
+                cols[f"w_applied{i + 1}"] = applied[:, i]
             cols[f"theta_hat{i + 1}"] = log["theta_hat"][:, i]
             cols[f"theta_true{i + 1}"] = log["theta_true"][:, i]
             cols[f"u{i + 1}"] = log["u"][:, i]
@@ -124,8 +137,11 @@ class FlightResult:
             cols[n] = log["errors"][:, i]
         cols["phi_d"] = log["desired_tilt"][:, 0]
         cols["theta_d"] = log["desired_tilt"][:, 1]
-        cols["flags"] = log["flags"]
         cols["payload_mass"] = log["payload_mass"]
+        flags = log["flags"]
+        cols["flags"] = flags
+        for name, bit in _core.FLAG_BITS.items():
+            cols[f"flag_{name}"] = (flags & bit) != 0
         return pd.DataFrame(cols, index=pd.Index(log["t"], name="t"))
 
     def plot(self, kind: str = "altitude", ax: Any = None) -> Any:

@@ -47,5 +47,11 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
         .map(|o| o.name())
         .collect();
     m.add("OUTCOMES", pyo3::types::PyTuple::new(py, outcomes)?)?;
+    // The status flags by name, in the core's table order: what the logs' `flags` bits mean.
+    let flags = pyo3::types::PyDict::new(py);
+    for f in arc_core::control::flags::ALL {
+        flags.set_item(f.name, f.bit)?;
+    }
+    m.add("FLAG_BITS", flags)?;
     Ok(())
 }
