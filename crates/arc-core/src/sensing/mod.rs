@@ -144,7 +144,6 @@ pub struct SensorSuite {
     gyro_f: Option<[f64; 3]>,
     attitude: AttitudeFilter,
     translational: Option<translational::TranslationalEstimator>,
-    last_fused_k: Option<u64>,
     g: f64,
     status: SensingStatus,
 }
@@ -220,7 +219,6 @@ impl SensorSuite {
                 }
                 _ => None,
             },
-            last_fused_k: None,
             g,
             status: SensingStatus::default(),
         })
@@ -331,8 +329,8 @@ impl SensorSuite {
             if self.k > 0 {
                 tr.predict(world_acceleration(est, fm, self.g));
             }
-            if new_frame && tr.correct(self.position) {
-                self.last_fused_k = Some(self.k);
+            if new_frame {
+                tr.correct(self.position);
             }
         }
         let frame_age = match self.last_frame_k {
@@ -352,9 +350,9 @@ impl SensorSuite {
             Some(tr) => (
                 tr.position(),
                 tr.velocity(),
-                match self.last_fused_k {
-                    Some(kp) => (self.k - 1 - kp) as f64 * self.dt,
-                    None => f64::INFINITY,
+                match tr.periods_since_fused() {
+                    u64::MAX => f64::INFINITY,
+                    n => n as f64 * self.dt,
                 },
             ),
             None => (self.position, self.velocity, frame_age),

@@ -276,7 +276,9 @@ pub struct MetricsAccumulator {
     z_out_now: bool,
     theta_out_now: bool,
     theta_known: bool,
-    theta1_bias: f64,
+    /// θ̂1 and θ1 at the last control instant (θ̂1 NaN without estimates), for an event's
+    /// `theta1_bias_before`: divided only when an event fires.
+    last_theta1: (f64, f64),
     holds: [HoldTracker; 3],
     prev_w: Option<[f64; 4]>,
     sum_rate_sq: f64,
@@ -318,7 +320,7 @@ impl MetricsAccumulator {
             z_out_now: false,
             theta_out_now: false,
             theta_known: false,
-            theta1_bias: f64::NAN,
+            last_theta1: (f64::NAN, f64::NAN),
             holds: [HoldTracker::default(); 3],
             prev_w: None,
             sum_rate_sq: 0.0,
@@ -381,7 +383,7 @@ impl MetricsAccumulator {
                 *ev = EventMetrics {
                     time: t,
                     count: 1,
-                    theta1_bias_before: self.theta1_bias,
+                    theta1_bias_before: self.last_theta1.0 / self.last_theta1.1 - 1.0,
                     ..EventMetrics::default()
                 };
             }
@@ -410,10 +412,7 @@ impl MetricsAccumulator {
             None
         };
         let theta1_true = theta_true[0];
-        self.theta1_bias = match theta1_hat {
-            Some(th) => th / theta1_true - 1.0,
-            None => f64::NAN,
-        };
+        self.last_theta1 = (theta1_hat.unwrap_or(f64::NAN), theta1_true);
         use crate::control::flags::{FAILSAFE_DESCENT, INPUT_REJECTED, MEASUREMENT_HELD};
         let rejected =
             controller.flags & (INPUT_REJECTED | MEASUREMENT_HELD | FAILSAFE_DESCENT) != 0;
