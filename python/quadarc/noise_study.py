@@ -12,6 +12,8 @@ largest). The flights run on ``quadarc.sweep``.
 
 from __future__ import annotations
 
+import csv
+import io
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Callable, Sequence
@@ -71,9 +73,11 @@ class NoiseStudy:
         return markdown_table(self.head, self.rows)
 
     def csv(self) -> str:
-        lines = [",".join(f'"{h}"' for h in self.head)]
-        lines += [",".join(f'"{v}"' if isinstance(v, str) else repr(v) for v in row) for row in self.rows]
-        return "\n".join(lines) + "\n"
+        out = io.StringIO()
+        writer = csv.writer(out, lineterminator="\n")
+        writer.writerow(self.head)
+        writer.writerows(self.rows)
+        return out.getvalue()
 
 
 def _q(xs: np.ndarray, q: float) -> float:
@@ -93,9 +97,9 @@ def run(seed: int = 0, progress: Callable[[int, int], None] | None = None) -> No
             "release drift median (cm)", "release drift IQR (cm)", "saturation median (s)", "saturation max (s)"]
     rows: list[list[Any]] = []
     curves: dict[tuple[float, str], dict[str, list[float]]] = {}
-    keys = list(dict.fromkeys(cells))
-    where = np.array([keys.index(c) for c in cells])
-    for i, (noise, lat, label) in enumerate(keys):
+    index = {c: i for i, c in enumerate(dict.fromkeys(cells))}
+    where = np.array([index[c] for c in cells])
+    for (noise, lat, label), i in index.items():
         sel = where == i
         ok = sel & (outcome == "ok")
         n_ok, n = int(ok.sum()), int(sel.sum())

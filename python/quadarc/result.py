@@ -120,12 +120,12 @@ class FlightResult:
             cols[n] = log["state"][:, i]
         if "measurement" in log:
             for i, n in enumerate(STATE_NAMES):
-                cols[f"meas_{n}"] = self._field("measurement")[:, i]
+                cols[f"meas_{n}"] = log["measurement"][:, i]
         for i, ch in enumerate(("x", "y", "z", "psi")):
             for k, suffix in enumerate(("ref", "ref_d1", "ref_d2", "ref_d3")):
                 cols[f"{ch}_{suffix}"] = log["reference"][:, i, k]
             cols[f"{ch}_setpoint"] = log["setpoint"][:, i]
-        applied = self._field("w_applied") if "w_applied" in log else None
+        applied = log.get("w_applied")
         for i in range(4):
             cols[f"w{i + 1}"] = log["w"][:, i]
             if applied is not None:

@@ -43,10 +43,10 @@ struct Choice {
 }
 
 impl Choice {
-    /// The estimator with its defaults, told the frames' noise and latency.
-    fn kalman() -> Self {
+    /// `estimator`, told the frames' noise and latency.
+    fn told(estimator: Option<EstimatorConfig>) -> Self {
         Self {
-            estimator: Some(EstimatorConfig::default()),
+            estimator,
             noise_given: false,
             latency_given: false,
         }
@@ -56,11 +56,7 @@ impl Choice {
 impl Default for Choice {
     /// The default: SensingConfig's (the estimator, told the frames' noise and latency).
     fn default() -> Self {
-        Self {
-            estimator: SensingConfig::default().estimator,
-            noise_given: false,
-            latency_given: false,
-        }
+        Self::told(SensingConfig::default().estimator)
     }
 }
 
@@ -70,12 +66,8 @@ impl Default for Choice {
 fn estimator_choice(v: &Bound<'_, PyAny>) -> PyResult<Choice> {
     const MSG: &str = "sensing['estimator'] must be None, 'differentiator', 'kalman' or a dict \
                        of estimator parameters (quadarc.estimator_defaults())";
-    let none = Choice {
-        estimator: None,
-        ..Choice::kalman()
-    };
     if v.is_none() {
-        return Ok(none);
+        return Ok(Choice::told(None));
     }
     if let Ok(d) = v.cast::<PyDict>() {
         return Ok(Choice {
@@ -85,8 +77,8 @@ fn estimator_choice(v: &Bound<'_, PyAny>) -> PyResult<Choice> {
         });
     }
     match v.extract::<String>().ok().as_deref() {
-        Some("differentiator") => Ok(none),
-        Some("kalman") => Ok(Choice::kalman()),
+        Some("differentiator") => Ok(Choice::told(None)),
+        Some("kalman") => Ok(Choice::told(Some(EstimatorConfig::default()))),
         Some(other) => Err(ParameterError::new_err(format!("{MSG}, got '{other}'"))),
         None => Err(PyTypeError::new_err(MSG)),
     }
