@@ -10,6 +10,7 @@ import sys
 
 from quadarc._core import (
     ArcController,
+    PidController,
     ParameterError,
     Payload,
     Plant,
@@ -61,6 +62,7 @@ __all__ = [
     "AltitudeAbove",
     "AltitudeBelow",
     "ArcController",
+    "PidController",
     "At",
     "AttachPayload",
     "Channel",

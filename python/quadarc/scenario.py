@@ -218,6 +218,14 @@ CONTROLLERS = ("arc", "pid")
 class Scenario:
     """A whole flight: vehicle, setpoints, events, controller and its parameters.
 
+    ``vehicle`` is the plant, the truth the flight is flown in; ``model`` is the vehicle the
+    controller believes (ARC's Θ0 and projection bounds, the PID's nominal Θ and gravity
+    feed-forward come from it), None for the plant's own. To study a perturbed plant, perturb
+    ``vehicle`` and keep ``model`` nominal: ``Scenario(vehicle=v.replace(mass=1.1 * v.mass),
+    model=v)``. Every flight's ``metrics["model_is_plant"]`` says whether the controller was
+    designed on the truth (no model, or one equal to the plant in every parameter), so that a
+    robustness study cannot be run on the truth by accident.
+
     ``controller_params`` overrides the controller's defaults by name (see
     ``quadarc.arc_defaults()``, ``quadarc.pid_defaults()``); ``initial_state`` is in the plant
     layout. ``sensing`` is None for ideal measurements, or a dict of overrides of the QBall2-like
@@ -233,6 +241,7 @@ class Scenario:
     name: str = "custom"
     description: str = ""
     vehicle: Vehicle = field(default_factory=Vehicle.qball2)
+    model: Vehicle | None = None
     duration: float = 30.0
     dt: float = 1e-3
     substeps: int = 1
@@ -258,6 +267,11 @@ class Scenario:
         """A copy with some fields changed."""
         return dataclasses.replace(self, **changes)
 
+    @property
+    def believed(self) -> Vehicle:
+        """The vehicle the controller is designed on: ``model``, or the plant when it is None."""
+        return self.vehicle if self.model is None else self.model
+
     def with_params(self, **params: Any) -> "Scenario":
         """A copy with controller parameters overridden."""
         merged = dict(self.controller_params)
@@ -272,6 +286,8 @@ class Scenario:
             raise TypeError(f"description must be a str, got {type(self.description).__name__}")
         if not isinstance(self.vehicle, Vehicle):
             raise TypeError(f"vehicle must be a quadarc.Vehicle, got {type(self.vehicle).__name__}")
+        if self.model is not None and not isinstance(self.model, Vehicle):
+            raise TypeError(f"model must be a quadarc.Vehicle or None, got {type(self.model).__name__}")
         if not isinstance(self.controller, str) or self.controller not in CONTROLLERS:
             raise ValueError(f"controller must be one of {CONTROLLERS}, got {self.controller!r}")
         record_every = integer(record_every, "record_every", 1, 2**63 - 1)
@@ -297,6 +313,7 @@ class Scenario:
             channels[ch] = c._spec(ch)
         return {
             "vehicle": self.vehicle,
+            "model": self.model,
             "dt": dt,
             "duration": duration,
             "substeps": integer(self.substeps, "substeps", 1, MAX_SUBSTEPS),

@@ -23,6 +23,8 @@ or describe one from scratch (every key optional; these are the defaults of quad
     ct = 12.0
     cq = 0.4
     arm = 0.2
+    [model]                            # the vehicle the controller believes; omitted: the vehicle's own
+    mass = 1.6                         # keys as [vehicle], each missing one taken from [vehicle]
     [setpoints.z]
     initial = 0.0
     changes = [{ kind = "step", at = 1.0, to = 1.0 }, { kind = "ramp", at = 10.0, to = 0.5, rate = 0.1 }]
@@ -78,7 +80,7 @@ class ScenarioFileError(ValueError):
 
 
 _TOP = {"base", "base_args", "name", "description", "duration", "dt", "substeps", "ground", "controller", "seed",
-        "filter_bandwidth", "initial_state", "vehicle", "setpoints", "events", "controller_params", "sensing",
+        "filter_bandwidth", "initial_state", "vehicle", "model", "setpoints", "events", "controller_params", "sensing",
         "rotor_lag", "wind", "z_band", "theta_band", "limits"}
 _SCALARS = {"name", "description", "duration", "dt", "substeps", "ground", "controller", "seed", "filter_bandwidth",
             "z_band", "theta_band"}
@@ -228,6 +230,13 @@ def scenario_from_dict(d: Mapping[str, Any]) -> Scenario:
             changes["vehicle"] = Vehicle.qball2().replace(**{k: v[k] for k in v})
         except (TypeError, ValueError) as e:
             raise ScenarioFileError(f"vehicle: {e}") from None
+    if "model" in d:
+        v = d["model"]
+        _check(v, {"mass", "inertia", "ct", "cq", "arm", "g"}, "model")
+        try:
+            changes["model"] = changes.get("vehicle", sc.vehicle).replace(**{k: v[k] for k in v})
+        except (TypeError, ValueError) as e:
+            raise ScenarioFileError(f"model: {e}") from None
     if "setpoints" in d:
         _check(d["setpoints"], {"x", "y", "z", "psi"}, "setpoints")
         for ch, spec in d["setpoints"].items():

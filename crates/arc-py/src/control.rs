@@ -1,5 +1,5 @@
-//! The ARC controller for Python, one step at a time (for users who bring their own plant),
-//! and the parsing of controller parameters shared with whole flights.
+//! The ARC and PID controllers for Python, one step at a time (for users who bring their own
+//! plant), and the parsing of controller parameters shared with whole flights.
 
 use numpy::PyArray1;
 use pyo3::exceptions::PyTypeError;
@@ -8,7 +8,8 @@ use pyo3::types::{PyDict, PyDictMethods};
 
 use arc_core::control::supervisor::SafetyConfig;
 use arc_core::control::{
-    flags, ArcConfig, ArcController, ArcGains, OuterPidGains, PidConfig, PidGains, ReferenceSample,
+    flags, ArcConfig, ArcController, ArcGains, OuterPidGains, PidConfig, PidController, PidGains,
+    ReferenceSample,
 };
 use arc_core::params::{choice_index, choice_value, find, ParamInfo};
 use arc_core::Measurement;
@@ -358,12 +359,7 @@ impl PyArcController {
         d.set_item("u", s.u.to_vec())?;
         d.set_item("u_applied", s.u_applied.to_vec())?;
         d.set_item("w", s.w.to_vec())?;
-        let fl: Vec<&str> = flags::ALL
-            .iter()
-            .filter(|f| s.flags & f.bit != 0)
-            .map(|f| f.name)
-            .collect();
-        d.set_item("flags", fl)?;
+        d.set_item("flags", flag_names(s.flags))?;
         Ok(d)
     }
 
@@ -374,6 +370,80 @@ impl PyArcController {
             t[0], t[1], t[2], t[3]
         )
     }
+}
+
+/// The cascaded PID baseline, one control period per call of `step`, designed on `vehicle`
+/// (the vehicle it believes: its nominal Θ and gravity feed-forward).
+#[pyclass(module = "quadarc", name = "PidController")]
+pub struct PyPidController {
+    inner: PidController,
+}
+
+#[pymethods]
+impl PyPidController {
+    #[new]
+    #[pyo3(signature = (vehicle = None, **params))]
+    fn new(
+        #[pyo3(from_py_with = opt_vehicle)] vehicle: Option<arc_core::Vehicle>,
+        params: Option<&Bound<'_, PyDict>>,
+    ) -> PyResult<Self> {
+        let v = vehicle.unwrap_or_else(arc_core::Vehicle::qball2);
+        let cfg = pid_config(&v, params)?;
+        Ok(Self {
+            inner: PidController::new(cfg).map_err(param)?,
+        })
+    }
+
+    /// One control period, as `ArcController.step`: state (12,), reference (4, 4), dt → w (4,).
+    fn step<'py>(
+        &mut self,
+        py: Python<'py>,
+        state: &Bound<'py, PyAny>,
+        reference: &Bound<'py, PyAny>,
+        #[pyo3(from_py_with = arg_dt)] dt: f64,
+    ) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        let s = vector::<12>(state, "state")?;
+        let r = reference_sample(reference)?;
+        let w = self.inner.step(&Measurement::from_state(&s), &r, dt);
+        Ok(PyArray1::from_slice(py, &w))
+    }
+
+    fn reset(&mut self) {
+        self.inner.reset();
+    }
+
+    #[getter]
+    fn config<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        pid_config_dict(py, self.inner.config())
+    }
+
+    /// The last period: errors, desired tilt, u asked for and realised, w and flags.
+    #[getter]
+    fn status<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let s = self.inner.status();
+        let d = PyDict::new(py);
+        d.set_item("errors", s.errors.to_vec())?;
+        d.set_item("desired_tilt", s.desired_tilt.to_vec())?;
+        d.set_item("u", s.u.to_vec())?;
+        d.set_item("u_applied", s.u_applied.to_vec())?;
+        d.set_item("w", s.w.to_vec())?;
+        d.set_item("flags", flag_names(s.flags))?;
+        Ok(d)
+    }
+
+    fn __repr__(&self) -> String {
+        let [t1, t2, t3, t4] = self.inner.config().theta_nominal;
+        format!("PidController(theta_nominal=[{t1}, {t2}, {t3}, {t4}])")
+    }
+}
+
+/// The public names of the flags set in `bits`, in the core's table order.
+fn flag_names(bits: u32) -> Vec<&'static str> {
+    flags::ALL
+        .iter()
+        .filter(|f| bits & f.bit != 0)
+        .map(|f| f.name)
+        .collect()
 }
 
 /// Default ARC parameters for `vehicle` (Table I, triple-pole outer PID, ±20 % box).

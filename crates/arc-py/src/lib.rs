@@ -26,6 +26,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<vehicle::PyPayload>()?;
     m.add_class::<plant::PyPlant>()?;
     m.add_class::<control::PyArcController>()?;
+    m.add_class::<control::PyPidController>()?;
     m.add_class::<estimator::PyTranslationalEstimator>()?;
     m.add_function(wrap_pyfunction!(estimator::estimator_defaults, m)?)?;
     m.add_function(wrap_pyfunction!(control::arc_defaults, m)?)?;

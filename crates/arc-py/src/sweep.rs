@@ -112,6 +112,7 @@ pub fn sweep<'py>(
             ),
         )?;
     }
+    let model_is_plant: Vec<bool> = parsed.iter().map(|p| p.model_is_plant).collect();
     let mut parsed: Vec<(FlightSpec, Option<Log>)> = parsed
         .into_iter()
         .map(|p| {
@@ -190,11 +191,13 @@ pub fn sweep<'py>(
     let results =
         results.map_err(|_| PyRuntimeError::new_err("a flight panicked; please report it"))?;
     let out = PyList::empty(py);
-    for r in results {
+    for (r, same) in results.into_iter().zip(model_is_plant) {
         let (metrics, logs) =
             r.ok_or_else(|| PyRuntimeError::new_err("a flight was stopped before its end"))?;
         let d = PyDict::new(py);
-        d.set_item("metrics", metrics_dict(py, &metrics)?)?;
+        let m = metrics_dict(py, &metrics)?;
+        m.set_item("model_is_plant", same)?;
+        d.set_item("metrics", m)?;
         match logs {
             Some(l) => d.set_item("log", l.into_dict(py)?)?,
             None => d.set_item("log", py.None())?,

@@ -22,6 +22,8 @@ def _plain_vehicle(v: _core.Vehicle) -> dict[str, Any]:
 def _plain_spec(spec: Mapping[str, Any]) -> dict[str, Any]:
     out = dict(spec)
     out["vehicle"] = _plain_vehicle(spec["vehicle"])
+    if spec.get("model") is not None:
+        out["model"] = _plain_vehicle(spec["model"])
     return out
 
 
@@ -42,6 +44,8 @@ def run_task(task: Mapping[str, Any]) -> dict[str, Any]:
     for s in task["specs"]:
         s = dict(s)
         s["vehicle"] = _core.Vehicle(**s["vehicle"])
+        if s.get("model") is not None:
+            s["model"] = _core.Vehicle(**s["model"])
         specs.append(s)
     return run_batch(specs, task["log"], task["threads"], None)
 

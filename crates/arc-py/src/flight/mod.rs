@@ -42,6 +42,7 @@ pub fn fly<'py>(
     let FlightSpec {
         mut flight,
         record_every,
+        model_is_plant,
     } = parse_spec(spec)?;
     let steps = flight.total_steps() as usize;
     let mut logs = if log {
@@ -58,7 +59,9 @@ pub fn fly<'py>(
     }
     let metrics = flight.metrics();
     let out = PyDict::new(py);
-    out.set_item("metrics", metrics_dict(py, &metrics)?)?;
+    let m = metrics_dict(py, &metrics)?;
+    m.set_item("model_is_plant", model_is_plant)?;
+    out.set_item("metrics", m)?;
     match logs {
         Some(l) => out.set_item("log", l.into_dict(py)?)?,
         None => out.set_item("log", py.None())?,

@@ -25,8 +25,9 @@ use crate::dict::{defaults_dict, dict, optional_dict, read_table, req, unknown_k
 use crate::errors::{param, param_at, within, ParameterError};
 use crate::vehicle::PyVehicle;
 
-const SPEC_KEYS: [&str; 16] = [
+const SPEC_KEYS: [&str; 17] = [
     "wind",
+    "model",
     "seed",
     "sensing",
     "rotor_lag",
@@ -48,6 +49,9 @@ const SPEC_KEYS: [&str; 16] = [
 pub struct FlightSpec {
     pub flight: Flight<AnyController>,
     pub record_every: usize,
+    /// Whether the controller was designed on the plant's own vehicle (no `model`, or a model
+    /// equal to it in every parameter): a robustness study must see `false`.
+    pub model_is_plant: bool,
 }
 
 pub fn parse_spec(spec: &Bound<'_, PyDict>) -> PyResult<FlightSpec> {
@@ -56,6 +60,17 @@ pub fn parse_spec(spec: &Bound<'_, PyDict>) -> PyResult<FlightSpec> {
         .extract()
         .map_err(|_| PyTypeError::new_err("scenario['vehicle'] must be a quadarc.Vehicle"))?;
     let v = vehicle.inner;
+    // The vehicle the controller believes; the plant flies `v`.
+    let model = match spec.get_item("model")? {
+        Some(m) if !m.is_none() => {
+            m.extract::<PyRef<'_, PyVehicle>>()
+                .map_err(|_| {
+                    PyTypeError::new_err("scenario['model'] must be a quadarc.Vehicle or None")
+                })?
+                .inner
+        }
+        _ => v,
+    };
     let dt = real(&req(spec, "dt", "scenario")?, "dt")?;
     let duration = real(&req(spec, "duration", "scenario")?, "duration")?;
     let substeps = integer(
@@ -119,11 +134,11 @@ pub fn parse_spec(spec: &Bound<'_, PyDict>) -> PyResult<FlightSpec> {
     let in_params = |e: PyErr| within("controller_params", e);
     let controller = match kind.as_str() {
         "arc" => AnyController::Arc(
-            ArcController::new(arc_config(&v, params.as_ref()).map_err(in_params)?)
+            ArcController::new(arc_config(&model, params.as_ref()).map_err(in_params)?)
                 .map_err(|e| in_params(param(e)))?,
         ),
         "pid" => AnyController::Pid(
-            PidController::new(pid_config(&v, params.as_ref()).map_err(in_params)?)
+            PidController::new(pid_config(&model, params.as_ref()).map_err(in_params)?)
                 .map_err(|e| in_params(param(e)))?,
         ),
         other => {
@@ -183,6 +198,7 @@ pub fn parse_spec(spec: &Bound<'_, PyDict>) -> PyResult<FlightSpec> {
     Ok(FlightSpec {
         flight,
         record_every: record_every as usize,
+        model_is_plant: model == v,
     })
 }
 
