@@ -13,7 +13,7 @@ import numpy as np
 
 from quadarc.outcome import describe, failed
 
-__all__ = ["Flight", "plot_result", "paper_figure_altitude", "paper_figure_theta"]
+__all__ = ["Flight", "THETA1_LABEL", "plot_result", "paper_figure_altitude", "paper_figure_theta"]
 
 
 class Flight(Protocol):
@@ -35,6 +35,10 @@ class Flight(Protocol):
     def theta_true(self) -> np.ndarray: ...
 
     def series(self, name: str) -> np.ndarray: ...
+
+
+#: The unit of θ1 = cT/M, written one way in every figure.
+THETA1_LABEL = r"$\theta_1 = c_T/M$ (N/(kg·w²))"
 
 
 def _plt() -> Any:
@@ -65,6 +69,14 @@ def _mark_outcome(ax: Any, r: Flight, y: Any) -> None:
     ax.plot([r.t[k]], [np.asarray(y)[k]], "rx", ms=9, mew=2, zorder=5)
 
 
+def _reference_once(ax: Any, t: Any, y: Any, label: str) -> None:
+    """The dashed reference, unless the axes already show one of that label (r.plot(ax=...)
+    called for several flights of one scenario draws it once)."""
+    if any(line.get_label() == label for line in ax.get_lines()):
+        return
+    ax.plot(t, y, "k--", lw=1, label=label)
+
+
 def _mark_events(ax: Any, r: Flight) -> None:
     for t in _event_times(r):
         ax.axvline(t, color="0.6", lw=0.8, ls=":", zorder=0)
@@ -81,7 +93,7 @@ def plot_result(r: Flight, kind: str = "altitude", ax: Any = None) -> Any:
         for a, k in zip(axes[:3], ("altitude", "x", "theta")):
             plot_result(r, k, a)
         axes[3].plot(r.t, r.w)
-        axes[3].set_ylabel("rotor command w (PWM)")
+        axes[3].set_ylabel("rotor command w (1, PWM)")
         axes[3].set_xlabel("time (s)")
         axes[3].legend([f"w{i}" for i in range(1, 5)], ncol=4, fontsize="small")
         fig.tight_layout()
@@ -91,19 +103,24 @@ def plot_result(r: Flight, kind: str = "altitude", ax: Any = None) -> Any:
     else:
         fig = ax.figure
     t = r.t
+    who = r.info.get("controller", "")
     if kind == "altitude":
-        ax.plot(t, r.series("z_ref"), "k--", lw=1, label="reference $z_d$ (filtered)")
-        ax.plot(t, r.series("z"), lw=1.5, label=_label(f"z ({r.info.get('controller', '')})", r))
+        _reference_once(ax, t, r.series("z_ref"), "reference $z_d$ (filtered)")
+        ax.plot(t, r.series("z"), lw=1.5, label=_label(f"z ({who})" if who else "z", r))
         _mark_outcome(ax, r, r.series("z"))
         ax.set_ylabel("altitude z (m)")
     elif kind == "x":
-        ax.plot(t, r.series("x_ref"), "k--", lw=1, label="reference $x_d$ (filtered)")
-        ax.plot(t, r.series("x"), lw=1.5, label="x")
+        _reference_once(ax, t, r.series("x_ref"), "reference $x_d$ (filtered)")
+        ax.plot(t, r.series("x"), lw=1.5, label=_label(f"x ({who})" if who else "x", r))
+        _mark_outcome(ax, r, r.series("x"))
         ax.set_ylabel("x (m)")
     else:
-        ax.plot(t, r.theta_true[:, 0], "k--", lw=1, label=r"true $\theta_1 = c_T/M$")
-        ax.plot(t, r.theta_hat[:, 0], lw=1.5, label=r"estimate $\hat\theta_1$")
-        ax.set_ylabel(r"$\theta_1$ (N/(kg·w²))")
+        _reference_once(ax, t, r.theta_true[:, 0], r"true $\theta_1$")
+        est = r.theta_hat[:, 0]
+        # A controller that does not adapt logs NaN: nothing to draw, nothing to list.
+        if np.isfinite(est).any():
+            ax.plot(t, est, lw=1.5, label=rf"estimate $\hat\theta_1$ ({who})" if who else r"estimate $\hat\theta_1$")
+        ax.set_ylabel(THETA1_LABEL)
     _mark_events(ax, r)
     ax.set_xlabel("time (s)")
     ax.grid(alpha=0.3)
@@ -133,6 +150,7 @@ def paper_figure_altitude(results: Mapping[str, Flight], path: Path, title: str)
         z_all = np.concatenate([r.series("z")[(r.t > t0 - 1) & (r.t < t0 + 6)] for r in results.values()])
         zoom.set_ylim(z_all.min() - 0.03, z_all.max() + 0.03)
         zoom.set_title(f"payload attached at t = {t0:g} s")
+        zoom.set_ylabel("altitude z (m)")
     ax.legend(loc="lower right", fontsize="small")
     fig.tight_layout()
     fig.savefig(path, dpi=130)
@@ -145,12 +163,12 @@ def paper_figure_theta(results: Mapping[str, Flight], path: Path, title: str) ->
     plt = _plt()
     fig, ax = plt.subplots(figsize=(8, 4))
     first = next(iter(results.values()))
-    ax.plot(first.t, first.theta_true[:, 0], "k--", lw=1, label=r"true $\theta_1 = c_T/M$")
+    ax.plot(first.t, first.theta_true[:, 0], "k--", lw=1, label=r"true $\theta_1$")
     for label, r in results.items():
         ax.plot(r.t, r.theta_hat[:, 0], lw=1.4, label=_label(rf"$\hat\theta_1$, {label}", r))
     _mark_events(ax, first)
     ax.set_xlabel("time (s)")
-    ax.set_ylabel(r"$\theta_1$ (N per kg per unit $w^2$)")
+    ax.set_ylabel(THETA1_LABEL)
     ax.set_title(title)
     ax.grid(alpha=0.3)
     ax.legend(loc="best", fontsize="small")
@@ -160,27 +178,75 @@ def paper_figure_theta(results: Mapping[str, Flight], path: Path, title: str) ->
     return path
 
 
+#: The zoom windows of Figs 6 and 8 around an event: this long before it and after it (s).
+ZOOM_BEFORE, ZOOM_AFTER = 1.0, 4.0
+_EVENT_NAMES = ("lift-off", "release")
+
+
+def _event_name(i: int) -> str:
+    return _EVENT_NAMES[i] if i < len(_EVENT_NAMES) else f"event {i + 1}"
+
+
+def _mark_named_events(ax: Any, r: Flight) -> None:
+    for i, t in enumerate(_event_times(r)):
+        ax.axvline(t, color="0.5", lw=0.8, ls=":")
+        ax.text(t, 1.0, f" {_event_name(i)}", va="top", fontsize="small", color="0.3",
+                transform=ax.get_xaxis_transform())
+
+
+def _zoom(ax: Any, results: Mapping[str, Flight], channel: str, t0: float, name: str) -> None:
+    """One event's window: the channel in cm relative to its reference, where the claims are."""
+    for k, (label, r) in enumerate(results.items()):
+        sel = (r.t >= t0 - ZOOM_BEFORE) & (r.t <= t0 + ZOOM_AFTER)
+        err = (r.series(channel) - r.series(f"{channel}_ref"))[sel] * 100.0
+        ax.plot(r.t[sel], err, lw=1.3, color=f"C{k}", label=_label(label, r))
+    ax.axhline(0.0, color="k", ls="--", lw=1)
+    ax.axvline(t0, color="0.5", lw=0.8, ls=":")
+    ax.set_title(f"{name} at t = {t0:.2f} s", fontsize="medium")
+    ax.set_xlabel("time (s)")
+    ax.set_ylabel(f"${channel} - {channel}_d$ (cm)")
+    ax.grid(alpha=0.3)
+
+
 def experiment_figure(results: Mapping[str, Flight], channel: str, path: Path, title: str) -> Path:
-    """Figs 6 and 8 of the paper: z or x of several controllers on one flight, with the filtered
-    reference; lift-off and release marked."""
+    """Figs 6 and 8 of the paper, saved to ``path``: Fig. 6 (``"z"``) with a zoom panel on the
+    lift-off and one on the release (z − z_d in cm), Fig. 8 (``"x"``) with x − x_d in mm below
+    x, so that the centimetre and millimetre claims can be seen."""
     plt = _plt()
     if channel not in ("z", "x"):
         raise ValueError(f"channel must be 'z' or 'x', got {channel!r}")
-    fig, ax = plt.subplots(figsize=(9, 4))
     first = next(iter(results.values()))
+    events = _event_times(first)
+    if channel == "z":
+        fig = plt.figure(figsize=(10, 6.5))
+        grid = fig.add_gridspec(2, 2, height_ratios=[1.3, 1])
+        ax = fig.add_subplot(grid[0, :])
+        zooms = [fig.add_subplot(grid[1, i]) for i in range(min(2, len(events)))]
+    else:
+        fig, (ax, below) = plt.subplots(2, 1, figsize=(10, 6.5), sharex=True, gridspec_kw={"height_ratios": [1.3, 1]})
     ax.plot(first.t, first.series(f"{channel}_ref"), "k--", lw=1, label=f"reference ${channel}_d$ (8th-order filter)")
-    for label, r in results.items():
-        ax.plot(r.t, r.series(channel), lw=1.3, label=_label(label, r))
+    for k, (label, r) in enumerate(results.items()):
+        ax.plot(r.t, r.series(channel), lw=1.3, color=f"C{k}", label=_label(label, r))
         _mark_outcome(ax, r, r.series(channel))
-    names = ["lift-off", "release"]
-    for i, t in enumerate(_event_times(first)):
-        ax.axvline(t, color="0.5", lw=0.8, ls=":")
-        ax.text(t, ax.get_ylim()[1], f" {names[i] if i < 2 else 'event'}", va="top", fontsize="small", color="0.3")
-    ax.set_xlabel("time (s)")
+    _mark_named_events(ax, first)
+    if channel == "z":  # Fig. 8's time axis is the panel's below
+        ax.set_xlabel("time (s)")
     ax.set_ylabel(f"{channel} (m)")
     ax.set_title(title)
     ax.grid(alpha=0.3)
     ax.legend(loc="best", fontsize="small")
+    if channel == "z":
+        for i, zax in enumerate(zooms):
+            _zoom(zax, results, "z", events[i], _event_name(i))
+    else:
+        for k, (label, r) in enumerate(results.items()):
+            below.plot(r.t, (r.series("x") - r.series("x_ref")) * 1e3, lw=1.1, color=f"C{k}", label=_label(label, r))
+        below.axhline(0.0, color="k", ls="--", lw=1)
+        _mark_named_events(below, first)
+        below.set_xlabel("time (s)")
+        below.set_ylabel("$x - x_d$ (mm)")
+        below.grid(alpha=0.3)
+        below.legend(loc="best", fontsize="small")
     fig.tight_layout()
     fig.savefig(path, dpi=130)
     plt.close(fig)
@@ -189,22 +255,27 @@ def experiment_figure(results: Mapping[str, Flight], channel: str, path: Path, t
 
 def sensitivity_figure(factors: Any, pid: Mapping[str, Any], arc: Mapping[str, float], path: Path, title: str,
                        pid_failed: Any = None) -> Path:
-    """Drifts of the PID against its altitude-bandwidth factor, with ARC's as lines; flights
-    whose outcome was not ok (``pid_failed``, one bool per factor) are crossed out."""
+    """The PID's lift-off drop and release drift against its altitude-bandwidth factor, one
+    panel each, ARC's as a line; flights whose outcome was not ok (``pid_failed``, one bool per
+    factor) are crosses, not points of the curve."""
     plt = _plt()
-    fig, ax = plt.subplots(figsize=(7, 4))
+    fig, axes = plt.subplots(1, 2, figsize=(11, 4), sharex=True)
     bad = np.asarray(pid_failed if pid_failed is not None else [False] * len(factors), dtype=bool)
-    for key, label, colour in (("lift", "z drop at lift-off", "C0"), ("release", "upward drift at release", "C1")):
-        ax.plot(factors, pid[key], "o-", color=colour, label=f"PID: {label}")
-        ax.axhline(arc[key], color=colour, ls="--", label=f"ARC: {label}")
+    f = np.asarray(factors, dtype=float)
+    for ax, key, what in zip(axes, ("lift", "release"), ("lift-off drop", "release drift (upward)")):
+        y = np.asarray(pid[key], dtype=float)
+        ok = ~bad
+        ax.plot(f[ok], y[ok], "o-", color="C1", label="PID, flight ok")
+        ax.axhline(arc[key], color="C0", ls="--", label="ARC (tuned)")
         if bad.any():
-            ax.plot(np.asarray(factors)[bad], np.asarray(pid[key])[bad], "rx", ms=10, mew=2,
-                    label="flight failed (outcome not ok)" if key == "lift" else None)
-    ax.set_xlabel("PID altitude bandwidth / tuned value")
-    ax.set_ylabel("drift (m)")
-    ax.set_title(title)
-    ax.grid(alpha=0.3)
-    ax.legend(fontsize="small")
+            # A failed flight's drop measures the failure (it fell), not a drift: marked apart.
+            ax.plot(f[bad], y[bad], "rx", ms=10, mew=2, ls="none", label="PID, flight failed (outcome not ok)")
+        ax.set_xlabel("PID altitude bandwidth / tuned value (1)")
+        ax.set_ylabel(f"{what} (m)")
+        ax.set_title(what)
+        ax.grid(alpha=0.3)
+        ax.legend(fontsize="small")
+    fig.suptitle(title)
     fig.tight_layout()
     fig.savefig(path, dpi=130)
     plt.close(fig)
@@ -228,9 +299,9 @@ def noise_study_figure(curves: Mapping[tuple[float, str], Mapping[str, Any]], pa
             bottom.plot(c["noise"], c["median"], "o-", color=colour, label=label)
             bottom.fill_between(c["noise"], c["q1"], c["q3"], color=colour, alpha=0.2)
         top.set_title(f"latency {lat * 1e3:g} ms")
-        top.set_ylabel("flights ok")
+        top.set_ylabel("flights ok (fraction)")
         top.set_ylim(-0.05, 1.05)
-        bottom.set_ylabel("release drift (cm), ok flights")
+        bottom.set_ylabel("release drift, ok flights (cm)")
         bottom.set_xlabel("mocap position noise, 1σ (mm)")
         bottom.set_xscale("symlog", linthresh=0.2)
         for ax in (top, bottom):
