@@ -18,7 +18,7 @@ PACKAGE = Path(quadarc.__file__).parent
 LAYERS = [
     ["_core"],  # the extension
     ["_checks", "_files", "_json", "_tuned", "outcome"],  # leaves: checks, files, data, wording, for everyone
-    ["scenario", "plotting"],
+    ["scenario", "plotting", "ulog"],
     ["catalog", "result"],
     ["scenario_file", "simulate", "report", "sweep.progress", "sweep.columns", "sweep.table", "sweep.grid"],
     ["tuning", "sweep.batches"],

@@ -73,4 +73,9 @@ def test_the_extras_install_what_plots_and_frames_need():
     extras = meta["project"]["optional-dependencies"]
     names = {k: {d.split(">")[0].split("=")[0].strip() for d in v} for k, v in extras.items()}
     assert "matplotlib" in names["plot"] and "pandas" in names["pandas"]
-    assert names["all"] >= names["plot"] | names["pandas"]
+    assert "pyulog" in names["ulog"] and "pyarrow" in names["parquet"]
+    assert names["all"] >= names["plot"] | names["pandas"] | names["ulog"] | names["parquet"]
+    # The README's setup (requirements-dev.txt) installs every extra the examples use.
+    dev = (Path(__file__).parents[1] / "requirements-dev.txt").read_text()
+    for pkg in names["all"]:
+        assert any(line.split(">")[0].split("[")[0].strip() == pkg for line in dev.splitlines()), pkg

@@ -19,6 +19,7 @@ from typing import Any, Sequence
 from quadarc import catalog
 from quadarc._checks import noise_seed
 from quadarc._files import Staged, check_writable, safe_stem, write_text
+from quadarc.experiment import LOG_EVERY, LOGS
 from quadarc.outcome import describe, failed
 from quadarc.report import COLUMNS, EXPERIMENT_COLUMNS, to_markdown, write_tables
 from quadarc.scenario import Scenario
@@ -40,7 +41,8 @@ def cmd_reproduce(args: argparse.Namespace) -> int:
     from quadarc.experiment import reproduce
 
     t0 = time.perf_counter()
-    rep = reproduce(args.out, progress=lambda i, n, label: _progress(i, n, label, t0), seed=args.seed)
+    rep = reproduce(args.out, progress=lambda i, n, label: _progress(i, n, label, t0), seed=args.seed, logs=args.logs,
+                    log_every=args.log_every)
     print(rep.summary)
     print("wrote:")
     for p in rep.written:
@@ -150,6 +152,10 @@ def build_parser() -> argparse.ArgumentParser:
     r = sub.add_parser("reproduce", help="fly the paper's scenarios and write figures and a metrics table")
     r.add_argument("--out", default="out", help="output directory (default: out)")
     r.add_argument("--seed", type=int, default=0, help="sensor-noise seed of the experiment (default: 0)")
+    r.add_argument("--logs", choices=LOGS, default="npz",
+                   help="each flight's log under runs/: none, run files (.npz, default) or PX4 ULog (.ulg)")
+    r.add_argument("--log-every", type=int, default=LOG_EVERY, metavar="N",
+                   help=f"keep every N-th control sample in the written logs (default {LOG_EVERY}: 100 Hz)")
     r.set_defaults(func=cmd_reproduce)
     run = sub.add_parser("run", help="fly one scenario: a built-in name (see 'quadarc list') or a TOML file",
                          description="Fly one scenario and write, inside --out, its run file (STEM.npz: logs and "

@@ -25,7 +25,15 @@ from quadarc.scenario import Scenario
 from quadarc.simulate import simulate
 from quadarc.tuning import pid_params, tuned_gains
 
-__all__ = ["REPORT", "SENSITIVITY_FACTORS", "Reproduction", "reproduce"]
+__all__ = ["LOGS", "LOG_EVERY", "REPORT", "SENSITIVITY_FACTORS", "Reproduction", "reproduce"]
+
+#: How the flights' logs are written under runs/: not at all, as run files (.npz, read back by
+#: FlightResult.load) or as PX4 ULog files (.ulg, for pyulog, PlotJuggler, Flight Review).
+LOGS = ("none", "npz", "ulog")
+#: Every how many control samples a written log keeps (10: 100 Hz), so that the default run
+#: files of the whole reproduction stay near 25 MB instead of 260 MB at 1 kHz; the figures
+#: and metrics use every sample either way.
+LOG_EVERY = 10
 
 #: Factors on the tuned PID's altitude pole λ_z (kpz = 3λ², kiz = λ³, kdz = 3λ).
 SENSITIVITY_FACTORS = (0.3, 0.35, 0.4, 0.5, 0.75, 1.0, 1.25, 1.5)
@@ -58,15 +66,21 @@ def _pid_with_altitude_factor(factor: float) -> dict[str, float]:
     return pid_params(lam_z * factor, omega_a, lam_xy)
 
 
-def reproduce(out: str | os.PathLike, progress: Progress | None = None, seed: int = 0) -> Reproduction:
+def reproduce(out: str | os.PathLike, progress: Progress | None = None, seed: int = 0, logs: str = "npz",
+              log_every: int = LOG_EVERY) -> Reproduction:
     """Fly every flight of the reproduction and write its figures, tables, runs and report.md
-    into ``out`` (created if need be); what was written and the summary."""
+    into ``out`` (created if need be); what was written and the summary. ``logs`` (one of
+    ``LOGS``) and ``log_every`` say how each flight's log is written under ``runs/``."""
     seed = noise_seed(seed)
+    if not isinstance(logs, str) or logs not in LOGS:
+        raise ValueError(f"logs must be one of {', '.join(LOGS)}, got {logs!r}")
+    if isinstance(log_every, bool) or not isinstance(log_every, int) or log_every < 1:
+        raise ValueError(f"log_every must be an integer >= 1, got {log_every!r}")
     if not isinstance(out, (str, os.PathLike)):
         raise TypeError(f"out must be a str or a path, got {type(out).__name__}")
     # The staging folder inside out: creating it checks that out is a writable folder.
     with Staged(Path(out)) as staged:
-        rep = _reproduce(staged.path, progress, seed)
+        rep = _reproduce(staged.path, progress, seed, logs, log_every)
         rel = [p.relative_to(staged.path) for p in rep.written]
         staged.commit(last=[REPORT])
     rep.written = [staged.root / p for p in rel]
@@ -77,7 +91,7 @@ def reproduce(out: str | os.PathLike, progress: Progress | None = None, seed: in
 REPORT = "report.md"
 
 
-def _reproduce(out: Path, progress: Progress | None, seed: int) -> Reproduction:
+def _reproduce(out: Path, progress: Progress | None, seed: int, logs: str, log_every: int) -> Reproduction:
     rep = Reproduction()
     exp = catalog.paper_experiment
     groups: dict[str, dict[str, Scenario]] = {
@@ -159,7 +173,12 @@ def _reproduce(out: Path, progress: Progress | None, seed: int) -> Reproduction:
             if stem in stems:
                 raise ValueError(f"the runs of {stems[stem]!r} and {label!r} would both be runs/{stem}.npz")
             stems[stem] = label
-            w.append(r.save(out / "runs" / stem))
+            kept = r.decimated(log_every)
+            if logs == "npz":
+                w.append(kept.save(out / "runs" / stem))
+            elif logs == "ulog":
+                (out / "runs").mkdir(exist_ok=True)
+                w.append(kept.to_ulog(out / "runs" / f"{stem}.ulg"))
 
     rep.summary = (
         "## Paper simulation (ideal sensing)\n\n" + to_markdown(sim)

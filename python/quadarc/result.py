@@ -15,7 +15,7 @@ from typing import Any, Iterator, Mapping
 
 import numpy as np
 
-from quadarc import _core, plotting
+from quadarc import _core, plotting, ulog
 from quadarc._files import atomic_write
 from quadarc._json import from_json, to_json
 
@@ -143,6 +143,30 @@ class FlightResult:
         for name, bit in _core.FLAG_BITS.items():
             cols[f"flag_{name}"] = (flags & bit) != 0
         return pd.DataFrame(cols, index=pd.Index(log["t"], name="t"))
+
+    def to_csv(self, path: str | Path) -> Path:
+        """Every logged signal as CSV, the columns of ``to_pandas`` (needs pandas), written
+        atomically. Returns the path."""
+        frame = self.to_pandas()
+        return atomic_write(Path(path), lambda fh: frame.to_csv(fh, float_format="%.17g"))
+
+    def to_ulog(self, path: str | Path) -> Path:
+        """The flight as a PX4 ULog file (quadarc.ulog: PX4's topics in NED and FRD, every log
+        array as a quadarc_<name> topic, the metrics and events as info and logged messages),
+        for pyulog, PlotJuggler and PX4 Flight Review; written atomically. Returns the path."""
+        log = self._need_log()
+        for k in ("t", "state", "reference", "w"):
+            self._field(k)
+        return ulog.write_ulog(path, log, info={**self.info, "version": _core.__version__}, metrics=self.metrics,
+                               name=self.name)
+
+    def decimated(self, every: int) -> "FlightResult":
+        """The same flight with every ``every``-th logged sample (the first included): a smaller
+        run file; the metrics, computed at the full rate during the flight, are kept."""
+        if isinstance(every, bool) or not isinstance(every, (int, np.integer)) or every < 1:
+            raise ValueError(f"every must be an integer >= 1, got {every!r}")
+        log = None if self.log is None else {k: v[:: int(every)] for k, v in self.log.items()}
+        return FlightResult(self.name, self.metrics, log, self.info)
 
     def plot(self, kind: str = "altitude", ax: Any = None) -> Any:
         """Plot with matplotlib (imported only now): ``kind`` is "altitude", "theta", "x" or

@@ -3,10 +3,12 @@
 from __future__ import annotations
 
 import itertools
+from pathlib import Path
 from typing import Any, Mapping, Sequence
 
 import numpy as np
 
+from quadarc._files import atomic_write
 from quadarc.outcome import OUTCOMES
 from quadarc.result import FlightResult
 
@@ -69,8 +71,25 @@ class SweepResult:
         try:
             import pandas as pd
         except ImportError as e:  # pragma: no cover - depends on the environment
-            raise ImportError("to_pandas() needs pandas: pip install pandas") from e
+            raise ImportError('to_pandas() needs pandas: pip install "quadarc[pandas]"') from e
         return pd.DataFrame(self._table())
+
+    def to_parquet(self, path: str | Path) -> Path:
+        """The table as a Parquet file (columnar, for large sweeps; needs pyarrow:
+        ``pip install "quadarc[parquet]"``), one column per swept key and metric, written
+        atomically. Returns the path."""
+        try:
+            import pyarrow as pa
+            import pyarrow.parquet as pq
+        except ImportError as e:  # pragma: no cover - depends on the environment
+            raise ImportError('to_parquet() needs pyarrow: pip install "quadarc[parquet]"') from e
+        table = pa.table(self._table())
+        return atomic_write(Path(path), lambda fh: pq.write_table(table, fh))
+
+    def to_csv(self, path: str | Path) -> Path:
+        """The table as CSV (needs pandas), written atomically. Returns the path."""
+        frame = self.to_pandas()
+        return atomic_write(Path(path), lambda fh: frame.to_csv(fh, index=False, float_format="%.17g"))
 
     def outcome_counts(self, over: Sequence[str] = ("seed",)) -> dict[str, np.ndarray]:
         """Outcomes counted per cell: the rows grouped by every swept parameter except those in
