@@ -17,10 +17,12 @@ PACKAGE = Path(quadarc.__file__).parent
 #: TYPE_CHECKING). A new module must be placed here.
 LAYERS = [
     ["_core"],  # the extension
-    ["_checks", "_files", "_json", "_tuned", "outcome"],  # leaves: checks, files, data, wording, for everyone
+    ["_checks", "_files", "_json", "_revision", "_tuned", "outcome"],  # leaves: checks, files, data, wording, for everyone
     ["scenario", "plotting", "ulog"],
-    ["catalog", "result"],
-    ["scenario_file", "simulate", "report", "sweep.progress", "sweep.columns", "sweep.table", "sweep.grid"],
+    ["catalog"],
+    ["scenario_file"],
+    ["result"],
+    ["simulate", "report", "sweep.progress", "sweep.columns", "sweep.table", "sweep.grid"],
     ["tuning", "sweep.batches"],
     ["faults", "sweep.run"],
     ["noise_study"],
@@ -136,11 +138,11 @@ def test_the_layer_check_sees_every_kind_of_import(code, fault):
 
 def test_the_layer_check_sees_a_cycle_within_a_layer_and_an_undeclared_module():
     sources = {m: (f, f.read_text(encoding="utf-8")) for m, f in package_modules(PACKAGE).items()}
-    path = sources["catalog"][0]
-    sources["catalog"] = (path, sources["catalog"][1] + "\ndef f():\n    import quadarc.result\n")
+    path = sources["simulate"][0]
+    sources["simulate"] = (path, sources["simulate"][1] + "\ndef f():\n    import quadarc.report\n")
     sources["extra"] = (PACKAGE / "extra.py", "")
     faults = layering_faults(sources, LAYERS)
-    assert any("quadarc.catalog imports quadarc.result" in f and "beside it" in f for f in faults), faults
+    assert any("quadarc.simulate imports quadarc.report" in f and "beside it" in f for f in faults), faults
     assert "module quadarc.extra is not in LAYERS" in faults
 
 

@@ -19,7 +19,7 @@ import quadarc
 from quadarc import Channel, FlightResult, Scenario, Step
 from quadarc import result
 from quadarc._json import to_json
-from quadarc.result import RUN_MEMBER, RunFileError, run_file
+from quadarc.result import RUN_MEMBER, VERSION, RunFileError, run_file
 
 _FLOWN = {}
 
@@ -300,7 +300,7 @@ def test_no_run_at_the_path_is_file_not_found(tmp_path):
 
 def test_a_run_of_a_newer_format_says_so(tmp_path):
     p = tmp_path / "r.npz"
-    write_zip(p, [(RUN_MEMBER, json.dumps({"format": "quadarc-run", "version": 2, "name": "x", "metrics": {},
+    write_zip(p, [(RUN_MEMBER, json.dumps({"format": "quadarc-run", "version": VERSION + 1, "name": "x", "metrics": {},
                                            "info": {}, "log": None}))])
     with pytest.raises(RunFileError, match="newer"):
         FlightResult.load(p)

@@ -2,6 +2,7 @@
 
     quadarc reproduce [--out DIR]     the paper's simulation into figures and a metrics table
     quadarc run SCENARIO [options]    fly one scenario (built-in name or TOML file)
+    quadarc run --replay RUN          fly a saved run again and check its bits
     quadarc tune [--out FILE]         re-run the fair tuning of both controllers
     quadarc faults [--out FILE]       faults and disturbances, both controllers, one table
     quadarc list                      the built-in scenarios
@@ -21,7 +22,9 @@ from quadarc._checks import noise_seed
 from quadarc._files import Staged, check_writable, safe_stem, write_text
 from quadarc.experiment import LOG_EVERY, LOGS
 from quadarc.outcome import describe, failed
+from quadarc._json import to_json
 from quadarc.report import COLUMNS, EXPERIMENT_COLUMNS, to_markdown, write_tables
+from quadarc.result import FlightResult
 from quadarc.scenario import Scenario
 from quadarc.scenario_file import load_scenario
 from quadarc.simulate import simulate
@@ -74,7 +77,48 @@ def _scenario_for_run(args: argparse.Namespace) -> Scenario:
     return sc
 
 
+def replay_differences(run: FlightResult) -> list[str]:
+    """Fly a saved run's scenario again, logged as the run was, and list where its bits differ
+    (log arrays byte for byte, metrics as saved); empty when they are the same."""
+    if run.scenario is None:
+        raise ValueError(f"run {run.name!r} predates runs that carry their scenario (run format version 1): "
+                         "it cannot be flown again")
+    every = run.info.get("log_every", 1)
+    again = simulate(run.scenario, log=run.log is not None, record_every=every, warn=False)
+    diffs = []
+    if to_json(again.metrics) != to_json(run.metrics):
+        keys = sorted(k for k in set(again.metrics) | set(run.metrics)
+                      if to_json(again.metrics.get(k)) != to_json(run.metrics.get(k)))
+        diffs.append(f"metrics differ: {', '.join(keys)}")
+    old, new = run.log or {}, again.log or {}
+    for k in sorted(set(old) | set(new)):
+        a, b = old.get(k), new.get(k)
+        if a is None or b is None:
+            diffs.append(f"log {k!r} is in only one of the two")
+        elif a.dtype != b.dtype or a.shape != b.shape or a.tobytes() != b.tobytes():
+            diffs.append(f"log {k!r} differs")
+    return diffs
+
+
+def cmd_replay(args: argparse.Namespace) -> int:
+    run = FlightResult.load(args.replay)
+    diffs = replay_differences(run)
+    if diffs:
+        print(f"replay of {args.replay}: NOT the same bits")
+        for d in diffs:
+            print(f"  {d}")
+        return 1
+    n = len(run.log or {})
+    print(f"replay of {args.replay}: the same bits ({n} log arrays and the metrics), "
+          f"written by quadarc {run.info.get('quadarc_version')} at {run.info.get('git_revision')}")
+    return 0
+
+
 def cmd_run(args: argparse.Namespace) -> int:
+    if args.replay is not None:
+        if args.controller or args.payload is not None or args.seed is not None:
+            raise ValueError("--replay flies the run's own scenario: give no --controller, --payload or --seed")
+        return cmd_replay(args)
     sc = _scenario_for_run(args)
     # The scenario's name is a label, never a path: the files are named by its safe stem.
     stem = safe_stem(sc.name)
@@ -164,7 +208,9 @@ def build_parser() -> argparse.ArgumentParser:
                                      "digits, '.', '-' and '_' made '_', leading dots dropped ('run' if empty). SCENARIO "
                                      "is a built-in name or a TOML file (see the docstring of quadarc.scenario_file for "
                                      "the schema).")
-    run.add_argument("scenario", metavar="SCENARIO", help="a built-in scenario name or a .toml file")
+    what = run.add_mutually_exclusive_group(required=True)
+    what.add_argument("scenario", metavar="SCENARIO", nargs="?", help="a built-in scenario name or a .toml file")
+    what.add_argument("--replay", metavar="RUN", help="fly a saved run (.npz) again and check that it gives the same bits")
     run.add_argument("--controller", choices=("arc", "pid"), help="fly this controller instead")
     run.add_argument("--payload", type=float, help="payload mass in kg (built-in scenarios)")
     run.add_argument("--seed", type=int, help="sensor-noise seed")

@@ -18,6 +18,8 @@ import numpy as np
 from quadarc import _core, plotting, ulog
 from quadarc._files import atomic_write
 from quadarc._json import from_json, to_json
+from quadarc.scenario import Scenario
+from quadarc.scenario_file import ScenarioFileError, scenario_from_dict, scenario_to_dict
 
 __all__ = ["STATE_NAMES", "FlightResult", "RunFileError", "run_file"]
 
@@ -47,10 +49,15 @@ class FlightResult:
     """Logs and metrics of one flight.
 
     Attributes: ``name`` (scenario name), ``metrics`` (dict), ``log`` (dict of arrays or None
-    when the flight ran without logs), ``info`` (scenario facts such as the controller).
+    when the flight ran without logs), ``info`` (facts of the flight: the controller and its
+    resolved configuration, ``dt``, the seed, ``log_every``, the quadarc version and git
+    revision), ``scenario`` (the quadarc.Scenario flown, or None for a run saved before runs
+    carried it): ``quadarc.simulate(r.scenario, record_every=r.info["log_every"])`` flies the
+    same bits again (``quadarc run --replay``).
     """
 
-    def __init__(self, name: str, metrics: Mapping[str, Any], log: Mapping[str, np.ndarray] | None, info: Mapping[str, Any] | None = None):
+    def __init__(self, name: str, metrics: Mapping[str, Any], log: Mapping[str, np.ndarray] | None,
+                 info: Mapping[str, Any] | None = None, scenario: Scenario | None = None):
         if not isinstance(name, str):
             raise TypeError(f"name must be a str, got {type(name).__name__}")
         if not isinstance(metrics, Mapping):
@@ -63,6 +70,9 @@ class FlightResult:
                     raise TypeError(f"log must map names to numpy arrays, got {k!r}: {type(v).__name__}")
         if info is not None and not isinstance(info, Mapping):
             raise TypeError(f"info must be a dict or None, got {type(info).__name__}")
+        if scenario is not None and not isinstance(scenario, Scenario):
+            raise TypeError(f"scenario must be a quadarc.Scenario or None, got {type(scenario).__name__}")
+        self.scenario = scenario
         self.name = name
         self.metrics = dict(metrics)
         self.log = dict(log) if log is not None else None
@@ -166,7 +176,10 @@ class FlightResult:
         if isinstance(every, bool) or not isinstance(every, (int, np.integer)) or every < 1:
             raise ValueError(f"every must be an integer >= 1, got {every!r}")
         log = None if self.log is None else {k: v[:: int(every)] for k, v in self.log.items()}
-        return FlightResult(self.name, self.metrics, log, self.info)
+        info = dict(self.info)
+        if "log_every" in info:
+            info["log_every"] = int(info["log_every"]) * int(every)
+        return FlightResult(self.name, self.metrics, log, info, self.scenario)
 
     def plot(self, kind: str = "altitude", ax: Any = None) -> Any:
         """Plot with matplotlib (imported only now): ``kind`` is "altitude", "theta", "x" or
@@ -246,8 +259,17 @@ class FlightResult:
         if not isinstance(meta, dict) or meta.get("format") != FORMAT or not isinstance(meta.get("version"), int):
             raise RunFileError(f"{f}: {RUN_MEMBER} does not say it is a {FORMAT!r} run")
         if meta["version"] > VERSION:
-            raise RunFileError(f"{f}: a run of format version {meta['version']}, newer than this quadarc reads ({VERSION})")
+            by = meta.get("quadarc_version")
+            raise RunFileError(f"{f}: a run of format version {meta['version']}"
+                               + (f", written by quadarc {by}," if isinstance(by, str) else "")
+                               + f" newer than this quadarc {_core.__version__} reads (version {VERSION})")
         name, metrics, info = _checked_meta(f, meta)
+        scenario = None
+        if meta.get("scenario") is not None:
+            try:
+                scenario = scenario_from_dict(meta["scenario"])
+            except (ScenarioFileError, TypeError, ValueError) as e:
+                raise RunFileError(f"{f}: its scenario does not load: {e}") from None
         entries = meta.get("log")
         if entries is not None and not (isinstance(entries, list) and all(
                 isinstance(e, dict) and isinstance(e.get("key"), str) and isinstance(e.get("member"), str)
@@ -264,7 +286,7 @@ class FlightResult:
             if digest != e["sha256"]:
                 raise RunFileError(f"{f}: {e['member']} (log {e['key']!r}) does not match its checksum: not this run's")
             log[e["key"]] = arr
-        return cls(name, metrics, None if meta.get("log") is None else log, info)
+        return cls(name, metrics, None if meta.get("log") is None else log, info, scenario)
 
     @classmethod
     def _from_legacy(cls, js: Path, npz: Path) -> "FlightResult":
@@ -300,7 +322,9 @@ class RunFileError(ValueError):
 
 #: The member of a run file that holds its name, metrics, info and the list of its log arrays.
 RUN_MEMBER = "run.json"
-FORMAT, VERSION = "quadarc-run", 1
+#: Format versions: 1 name, metrics, info and logs; 2 adds the scenario flown and the quadarc
+#: version that wrote the run (a version-1 run loads with ``scenario`` None).
+FORMAT, VERSION = "quadarc-run", 2
 #: What load reads, checked from the zip's headers before anything is read (save refuses more):
 #: the run.json member's size, its nesting, the number of log arrays and their total size.
 MAX_JSON_BYTES = 16 * 2**20
@@ -384,7 +408,9 @@ def _checked_meta(f: Path, meta: Any) -> tuple[str, dict, dict]:
 
 def _run_json(r: FlightResult) -> dict:
     """The run's name, metrics and info as they go into run.json, checked as load checks them."""
-    meta = {"format": FORMAT, "version": VERSION, "name": r.name, "metrics": to_json(r.metrics), "info": to_json(r.info)}
+    meta = {"format": FORMAT, "version": VERSION, "quadarc_version": _core.__version__, "name": r.name,
+            "metrics": to_json(r.metrics), "info": to_json(r.info),
+            "scenario": None if r.scenario is None else to_json(scenario_to_dict(r.scenario))}
     try:
         text = json.dumps(meta, sort_keys=True)
     except (TypeError, ValueError) as e:

@@ -68,11 +68,12 @@ from quadarc.scenario import (
     RotorEfficiency,
     Scenario,
     Step,
+    Taut,
     XAbove,
     XBelow,
 )
 
-__all__ = ["ScenarioFileError", "load_scenario", "scenario_from_dict"]
+__all__ = ["ScenarioFileError", "load_scenario", "scenario_from_dict", "scenario_to_dict"]
 
 
 class ScenarioFileError(ValueError):
@@ -167,10 +168,15 @@ def _trigger(d: Any, where: str) -> Any:
     if not isinstance(d, Mapping):
         raise ScenarioFileError(f"{where} must be a table, got {_kind(d)}")
     kind = _need(d, "kind", where)
+    if kind == "taut":
+        _check(d, {"kind", "offset", "anchor", "length"}, where)
+        return Taut(_nums(_need(d, "offset", where), 3, f"{where}.offset"),
+                    _nums(_need(d, "anchor", where), 3, f"{where}.anchor"),
+                    _num(_need(d, "length", where), f"{where}.length"))
     forms = {"time": ("t", At), "altitude_above": ("z", AltitudeAbove), "altitude_below": ("z", AltitudeBelow),
              "x_above": ("x", XAbove), "x_below": ("x", XBelow)}
     if not isinstance(kind, str) or kind not in forms:
-        raise ScenarioFileError(f"{where}.kind must be one of {', '.join(forms)}, got {kind!r}")
+        raise ScenarioFileError(f"{where}.kind must be one of {', '.join(forms)}, taut, got {kind!r}")
     key, cls = forms[kind]
     _check(d, {"kind", key}, where)
     return cls(_num(_need(d, key, where), f"{where}.{key}"))
@@ -257,6 +263,71 @@ def scenario_from_dict(d: Mapping[str, Any]) -> Scenario:
         if k in d:
             changes[k] = _table(d[k], k)
     return sc.replace(**changes)
+
+
+_TRIGGER_FORMS = {At: ("time", "t"), AltitudeAbove: ("altitude_above", "z"), AltitudeBelow: ("altitude_below", "z"),
+                  XAbove: ("x_above", "x"), XBelow: ("x_below", "x")}
+
+
+def _plain(v: Any) -> Any:
+    """Tuples as lists, numpy numbers and arrays as Python ones: what TOML and JSON hold."""
+    if isinstance(v, Mapping):
+        return {str(k): _plain(x) for k, x in v.items()}
+    if isinstance(v, (list, tuple)):
+        return [_plain(x) for x in v]
+    if hasattr(v, "tolist"):
+        return v.tolist()
+    return v
+
+
+def _vehicle_dict(v: Vehicle) -> dict[str, Any]:
+    return {"mass": v.mass, "inertia": v.inertia.tolist(), "ct": v.ct, "cq": v.cq, "arm": v.arm, "g": v.g}
+
+
+def _trigger_dict(t: Any) -> dict[str, Any]:
+    if isinstance(t, Taut):
+        return {"kind": "taut", "offset": list(t.offset), "anchor": list(t.anchor), "length": t.length}
+    kind, key = _TRIGGER_FORMS[type(t)]
+    return {"kind": kind, key: getattr(t, key)}
+
+
+def _action_dict(a: Any) -> dict[str, Any]:
+    if isinstance(a, AttachPayload):
+        return {"kind": "attach", "mass": a.mass, "offset": list(a.offset)}
+    if isinstance(a, ReleasePayload):
+        return {"kind": "release"}
+    if isinstance(a, Disturb):
+        return {"kind": "disturb", "force": list(a.force), "torque": list(a.torque)}
+    return {"kind": "rotor_efficiency", "efficiency": list(a.efficiency)}
+
+
+def scenario_to_dict(sc: Scenario) -> dict[str, Any]:
+    """The scenario as the tables of a scenario file, every field given (no ``base``): the
+    inverse of ``scenario_from_dict``, so that ``scenario_from_dict(scenario_to_dict(sc))``
+    flies the same bits. Plain numbers, strings, lists and dicts, for JSON (a saved run) or TOML
+    (where no value is None: a ``sensing`` override ``estimator = None`` has no TOML form)."""
+    if not isinstance(sc, Scenario):
+        raise TypeError(f"scenario must be a quadarc.Scenario, got {type(sc).__name__}")
+    sc.to_spec()  # every field checked, so that what is written loads
+    d: dict[str, Any] = {k: getattr(sc, k) for k in sorted(_SCALARS)}
+    d["initial_state"] = list(sc.initial_state)
+    d["vehicle"] = _vehicle_dict(sc.vehicle)
+    if sc.model is not None:
+        d["model"] = _vehicle_dict(sc.model)
+    d["setpoints"] = {ch: {"initial": getattr(sc, ch).initial,
+                           "changes": [{"kind": "step", "at": c.at, "to": c.to} if isinstance(c, Step)
+                                       else {"kind": "ramp", "at": c.at, "to": c.to, "rate": c.rate}
+                                       for c in getattr(sc, ch).changes]}
+                      for ch in ("x", "y", "z", "psi")}
+    d["events"] = [{"trigger": _trigger_dict(e.trigger), "action": _action_dict(e.action), "not_before": e.not_before}
+                   for e in sc.events]
+    d["controller_params"] = _plain(sc.controller_params)
+    d["limits"] = _plain(sc.limits)
+    for k in ("sensing", "rotor_lag", "wind"):
+        v = getattr(sc, k)
+        if v is not None:
+            d[k] = _plain(v)
+    return _plain(d)
 
 
 def _in_file(p: Path, e: Exception) -> Exception:

@@ -2,12 +2,30 @@
 
 from __future__ import annotations
 
+from typing import Any
+
 from quadarc import _core
+from quadarc._revision import git_revision
 from quadarc.outcome import warn_if_failed
 from quadarc.result import FlightResult
 from quadarc.scenario import Scenario
 
-__all__ = ["simulate"]
+__all__ = ["CONTROLLER_CLASSES", "flight_info", "simulate"]
+
+#: The class stepping each controller from Python, by its scenario name: what resolves a
+#: scenario's controller_params into the full configuration a run records.
+CONTROLLER_CLASSES: dict[str, Any] = {"arc": _core.ArcController, "pid": _core.PidController}
+
+
+def flight_info(scenario: Scenario, record_every: int) -> dict[str, Any]:
+    """What a flight's result records beside its scenario: the controller and its configuration
+    as resolved on the model (defaults and overrides), dt, the seed, every how many samples the
+    log keeps, and the quadarc version and git revision that flew it."""
+    cls = CONTROLLER_CLASSES[scenario.controller]
+    config = cls(scenario.believed, **dict(scenario.controller_params)).config
+    return {"controller": scenario.controller, "description": scenario.description, "dt": scenario.dt,
+            "controller_config": config, "seed": scenario.seed, "log_every": record_every,
+            "quadarc_version": _core.__version__, "git_revision": git_revision()}
 
 
 def simulate(scenario: Scenario, *, log: bool = True, record_every: int = 1, warn: bool = True) -> FlightResult:
@@ -32,7 +50,7 @@ def simulate(scenario: Scenario, *, log: bool = True, record_every: int = 1, war
         raise TypeError(f"warn must be a bool, got {type(warn).__name__}")
     spec = scenario.to_spec(record_every=record_every)
     out = _core.fly(spec, log=log)
-    info = {"controller": scenario.controller, "description": scenario.description, "dt": scenario.dt}
+    info = flight_info(scenario, record_every)
     if warn:
         warn_if_failed(scenario.name, out["metrics"])
-    return FlightResult(scenario.name, out["metrics"], out["log"], info)
+    return FlightResult(scenario.name, out["metrics"], out["log"], info, scenario)

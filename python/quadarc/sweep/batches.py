@@ -32,8 +32,7 @@ def run_batch(specs: list[dict[str, Any]], log: bool, threads: int | None, progr
     logs = None
     if log:
         logs = [
-            {"metrics": f["metrics"], "log": f["log"], "info": {"controller": s["controller"]["kind"], "dt": s["dt"]}}
-            for f, s in zip(flights, specs)
+            {"metrics": f["metrics"], "log": f["log"]} for f in flights
         ]
     return {"n": len(flights), "columns": metric_columns(flights), "logs": logs}
 

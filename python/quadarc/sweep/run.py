@@ -13,6 +13,7 @@ import numpy as np
 from quadarc._core import MAX_THREADS
 from quadarc.result import FlightResult
 from quadarc.scenario import Scenario
+from quadarc.simulate import flight_info
 from quadarc.sweep.batches import run_batch, run_on
 from quadarc.sweep.columns import Columns
 from quadarc.sweep.grid import Grid, key_values, param_column
@@ -104,7 +105,14 @@ def sweep(
         scenarios = iter(items)
         names = [sc.name for sc in items]
 
-    specs = (sc.to_spec(record_every=record_every) for sc in scenarios)
+    flown: list[Scenario] = []
+
+    def spec_of(sc: Scenario) -> dict[str, Any]:
+        if log:  # the logged results carry their scenarios, as simulate's do
+            flown.append(sc)
+        return sc.to_spec(record_every=record_every)
+
+    specs = (spec_of(sc) for sc in scenarios)
     report = reporter(progress, total)
     cols = Columns()
     logs: list[dict[str, Any]] | None = [] if log else None
@@ -129,5 +137,6 @@ def sweep(
 
     results = None
     if logs is not None:
-        results = [FlightResult(n, f["metrics"], f["log"], f["info"]) for n, f in zip(names, logs)]
+        results = [FlightResult(n, f["metrics"], f["log"], flight_info(sc, record_every), sc)
+                   for n, f, sc in zip(names, logs, flown)]
     return SweepResult(params, cols.arrays(), results)
