@@ -5,6 +5,7 @@
 //! The controller is never told about the payload: it sees only measurements.
 
 pub mod actuator;
+pub mod cable;
 pub mod payload;
 pub mod rk4;
 pub mod rotors;
@@ -17,8 +18,25 @@ use crate::error::{finite, positive, Error};
 use crate::math::sin_cos;
 use crate::state::{State, P, PHI, PSI, Q, R, THETA, VX, VY, VZ, X, Y, Z};
 use crate::vehicle::Vehicle;
+use cable::{Cable, Load, LoadSample};
 use payload::Payload;
 use rotors::{clip_commands, wrench, Wrench};
+
+/// What of the vehicle is held still while it flies: for tests and studies of the load alone.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Hold {
+    /// Nothing: the vehicle flies.
+    #[default]
+    Free,
+    /// Attitude and body rates held; the vehicle translates.
+    Attitude,
+    /// The whole vehicle held where it is (a load swinging under a fixed point).
+    Still,
+}
+
+/// The floor plane lies this far (m) below the vehicle's resting centre of mass (z = 0) by
+/// default: the QBall2's centre of mass above its feet, the paper experiment's `floor_depth`.
+pub const DEFAULT_FLOOR_DEPTH: f64 = 0.15;
 
 /// External force (inertial frame, N) and torque (body frame, N m) acting on the vehicle,
 /// e.g. wind. Held constant over a control period by the simulator.
@@ -35,6 +53,9 @@ pub struct Disturbance {
 pub struct Plant {
     vehicle: Vehicle,
     payload: Option<Payload>,
+    load: Option<Load>,
+    floor_depth: f64,
+    hold: Hold,
     ground: bool,
     substeps: u32,
     disturbance: Disturbance,
@@ -77,6 +98,9 @@ impl Plant {
         let mut p = Self {
             vehicle,
             payload: None,
+            load: None,
+            floor_depth: DEFAULT_FLOOR_DEPTH,
+            hold: Hold::Free,
             ground: true,
             substeps,
             disturbance: Disturbance::default(),
@@ -159,10 +183,174 @@ impl Plant {
         }
     }
 
-    /// Release the payload, if any.
+    /// Release the payload, if any, and cut the cable, if any: the load leaves the
+    /// simulation. With nothing attached, nothing happens.
     pub fn release(&mut self) {
         self.payload = None;
+        self.load = None;
         let _ = self.update_body();
+    }
+
+    /// The load on the cable, if one hangs.
+    pub fn load(&self) -> Option<Load> {
+        self.load
+    }
+
+    /// Height of the floor the load rests on (m): z = −floor_depth with the floor on, none
+    /// (−∞) without it.
+    pub fn load_floor(&self) -> f64 {
+        if self.ground {
+            -self.floor_depth
+        } else {
+            f64::NEG_INFINITY
+        }
+    }
+
+    /// Depth (m) of the floor plane below the vehicle's resting centre of mass.
+    pub fn floor_depth(&self) -> f64 {
+        self.floor_depth
+    }
+
+    /// Set the floor plane `depth` m (≥ 0, finite) below the vehicle's resting centre of mass:
+    /// the vehicle rests with its centre of mass at z = 0, a load rests at z = −depth.
+    pub fn set_floor_depth(&mut self, depth: f64) -> Result<(), Error> {
+        self.floor_depth = crate::error::non_negative("floor_depth", depth)?;
+        Ok(())
+    }
+
+    /// What of the vehicle is held still.
+    pub fn hold(&self) -> Hold {
+        self.hold
+    }
+
+    /// Hold the vehicle's attitude or all of it (tests and studies of the load alone).
+    pub fn set_hold(&mut self, hold: Hold) {
+        self.hold = hold;
+    }
+
+    /// Where a load would be created for the vehicle at `s`: at `position` if given (it must
+    /// not lie below the load's floor), else hanging straight down the cable's length from the
+    /// attachment point, or on the floor under it if that is higher. A point farther than
+    /// the cable's length from the attachment point is brought in along the line to that
+    /// length (the cable just taut, no stretch), so an attachment never starts with a jerk.
+    pub fn load_position(
+        &self,
+        cable: &Cable,
+        s: &State,
+        position: Option<[f64; 3]>,
+    ) -> Result<[f64; 3], Error> {
+        let floor = self.load_floor();
+        let rot = crate::kinematics::rotation(s[PHI], s[THETA], s[PSI]);
+        let pa = Vector3::new(s[X], s[Y], s[Z]) + rot * cable.attachment_vec();
+        let p = match position {
+            Some(p) => {
+                for v in p {
+                    finite("cable position", v)?;
+                }
+                if p[2] < floor {
+                    return Err(Error::OutOfRange {
+                        field: "cable position z (below the floor at -floor_depth)",
+                        value: p[2],
+                        min: floor,
+                        max: f64::INFINITY,
+                    });
+                }
+                Vector3::from(p)
+            }
+            None => {
+                let z = pa.z - cable.length();
+                Vector3::new(pa.x, pa.y, if z < floor { floor } else { z })
+            }
+        };
+        let d = p - pa;
+        let len = d.norm();
+        let p = if len > cable.length() {
+            pa + d * (cable.length() / len)
+        } else {
+            p
+        };
+        let out = [p.x, p.y, p.z];
+        for v in out {
+            finite("cable position", v)?;
+        }
+        Ok(out)
+    }
+
+    /// Hang a load on a cable (replacing any), at rest at [`Plant::load_position`] for the
+    /// vehicle at `s`. The controller is not told.
+    pub fn attach_cable(
+        &mut self,
+        cable: Cable,
+        s: &State,
+        position: Option<[f64; 3]>,
+    ) -> Result<(), Error> {
+        let position = self.load_position(&cable, s, position)?;
+        self.set_load(Load {
+            cable,
+            position,
+            velocity: [0.0; 3],
+        })
+    }
+
+    /// Set the load's whole state (finite; not below the floor).
+    pub fn set_load(&mut self, load: Load) -> Result<(), Error> {
+        for v in load.position.iter().chain(&load.velocity) {
+            finite("load state", *v)?;
+        }
+        if load.position[2] < self.load_floor() {
+            return Err(Error::OutOfRange {
+                field: "load position z (below the floor at -floor_depth)",
+                value: load.position[2],
+                min: self.load_floor(),
+                max: f64::INFINITY,
+            });
+        }
+        self.load = Some(load);
+        Ok(())
+    }
+
+    /// 1/μ bound across the cable: 1/m_l + 1/M + |r_a|² ‖J⁻¹‖_F (the vehicle's inverse
+    /// mass at the attachment point in any direction, bounded by the Frobenius norm).
+    fn cable_inv_mass(&self, cable: &Cable) -> f64 {
+        let r = cable.attachment_vec();
+        1.0 / cable.mass() + 1.0 / self.mass + r.dot(&r) * self.inertia_inv.norm()
+    }
+
+    /// RK4 sub-steps one call of [`Plant::step`] over `dt` takes: the plant's own, or more as
+    /// the cable's stiffness asks ([`Cable::substeps`]); an error when the cable would need
+    /// more than [`cable::MAX_CABLE_SUBSTEPS`].
+    pub fn substeps_for(&self, dt: f64) -> Result<u32, Error> {
+        match &self.load {
+            Some(l) => self.cable_substeps(&l.cable, dt),
+            None => Ok(self.substeps),
+        }
+    }
+
+    /// [`Plant::substeps_for`] with `cable` hung.
+    pub fn cable_substeps(&self, cable: &Cable, dt: f64) -> Result<u32, Error> {
+        let n = cable.substeps(dt, self.cable_inv_mass(cable))?;
+        Ok(if n > self.substeps { n } else { self.substeps })
+    }
+
+    /// The load's position, the cable's tension and the swing angle for the vehicle at `s`
+    /// ([`LoadSample::NONE`] without a load).
+    pub fn load_sample(&self, s: &State) -> LoadSample {
+        match &self.load {
+            Some(l) => {
+                let x = ext(s, l);
+                let (t, _) = self.cable_force(&x, &l.cable);
+                let rot = crate::kinematics::rotation(s[PHI], s[THETA], s[PSI]);
+                let pa = Vector3::new(s[X], s[Y], s[Z]) + rot * l.cable.attachment_vec();
+                let d = Vector3::from(l.position) - pa;
+                let horiz = crate::math::sqrt(d.x * d.x + d.y * d.y);
+                LoadSample {
+                    position: l.position,
+                    tension: t,
+                    swing: crate::math::atan2(horiz, -d.z),
+                }
+            }
+            None => LoadSample::NONE,
+        }
     }
 
     /// Switch the floor at z = 0 on or off.
@@ -253,7 +441,16 @@ impl Plant {
     pub fn derivative(&self, s: &State, w: &Commands) -> Result<State, Error> {
         check_state(s)?;
         let wr = self.rotor_wrench(w)?;
-        Ok(self.field(s, &wr))
+        Ok(match &self.load {
+            Some(l) => {
+                let cable = l.cable;
+                let d = self.field_ext(&ext(s, l), &wr, Some(&cable), false, false);
+                let mut out = [0.0; 12];
+                out.copy_from_slice(d.get(..12).unwrap_or(&[0.0; 12]));
+                out
+            }
+            None => self.field(s, &wr),
+        })
     }
 
     fn field(&self, s: &State, wr: &Wrench) -> State {
@@ -297,7 +494,14 @@ impl Plant {
     /// error, and so is a state that overflows in the step. With the floor on: a vehicle resting on it (z ≤ 0, vz ≤ 0) whose vertical force
     /// does not exceed its weight stays level at rest (ψ and x, y kept); a step that ends below
     /// the floor ends in an inelastic touchdown at z = 0 with velocity, roll, pitch and rates zeroed.
+    ///
+    /// With a load on a cable, or the vehicle held, this is [`Plant::advance`] on a copy: the
+    /// load moves with the vehicle over the step, but this plant's load stays where it was.
     pub fn step(&self, s: &State, w: &Commands, dt: f64) -> Result<State, Error> {
+        if self.load.is_some() || self.hold != Hold::Free {
+            let mut p = *self;
+            return p.advance(s, w, dt);
+        }
         check_state(s)?;
         let dt = positive("dt", dt)?;
         let wr = self.rotor_wrench(w)?;
@@ -305,6 +509,159 @@ impl Plant {
         // Finite but absurd states (|x| ~ 1e308) can overflow within the step.
         check_state(&next)?;
         Ok(next)
+    }
+
+    /// Advance the vehicle from `s` and the load this plant carries by dt (s) with the
+    /// commands held, and keep the load's new state: [`Plant::step`] for a plant that
+    /// carries a load on a cable (without one the two are the same, bit for bit).
+    ///
+    /// Both move in the same RK4 sub-steps, as many as [`Plant::substeps_for`] says. With
+    /// the floor on, a load resting on it (z_l ≤ −floor_depth, v_lz ≤ 0) stays at rest
+    /// (static friction holds it) until the tension's vertical part exceeds its weight; a
+    /// load that reaches the floor stops there (inelastic, no sliding). The vehicle's floor
+    /// rule is [`Plant::step`]'s, with the tension's vertical part in its vertical force. The
+    /// resting decisions are taken at the start of each sub-step. On an error nothing changes.
+    pub fn advance(&mut self, s: &State, w: &Commands, dt: f64) -> Result<State, Error> {
+        if self.load.is_none() && self.hold == Hold::Free {
+            return self.step(s, w, dt);
+        }
+        check_state(s)?;
+        let dt = positive("dt", dt)?;
+        let wr = self.rotor_wrench(w)?;
+        let n = self.substeps_for(dt)?;
+        let x = self.step_ext(s, &wr, dt, n);
+        let mut next = [0.0; 12];
+        next.copy_from_slice(x.get(..12).unwrap_or(&[0.0; 12]));
+        check_state(&next)?;
+        if let Some(l) = &mut self.load {
+            let mut pos = [0.0; 3];
+            let mut vel = [0.0; 3];
+            pos.copy_from_slice(x.get(12..15).unwrap_or(&[0.0; 3]));
+            vel.copy_from_slice(x.get(15..18).unwrap_or(&[0.0; 3]));
+            for v in pos.iter().chain(&vel) {
+                finite("load state", *v)?;
+            }
+            l.position = pos;
+            l.velocity = vel;
+        }
+        Ok(next)
+    }
+
+    /// Tension and the unit vector from the attachment point to the load, for the extended
+    /// state `x`.
+    fn cable_force(&self, x: &Ext, c: &Cable) -> (f64, Vector3<f64>) {
+        let rot = crate::kinematics::rotation(x[PHI], x[THETA], x[PSI]);
+        let ra = c.attachment_vec();
+        let w = Vector3::new(x[P], x[Q], x[R]);
+        let pa = Vector3::new(x[X], x[Y], x[Z]) + rot * ra;
+        let va = Vector3::new(x[VX], x[VY], x[VZ]) + rot * w.cross(&ra);
+        let pl = Vector3::new(x[LX], x[LX + 1], x[LX + 2]);
+        let vl = Vector3::new(x[LV], x[LV + 1], x[LV + 2]);
+        c.tension(pa, va, pl, vl)
+    }
+
+    /// The vehicle-plus-load vector field: the vehicle's [`Plant::field`] with the tension's
+    /// force T n and moment r_a × Rᵀ(T n), the load's m_l v̇_l = −T n − m_l g e3; a part at
+    /// rest (or held) has a zero derivative.
+    fn field_ext(
+        &self,
+        x: &Ext,
+        wr: &Wrench,
+        cable: Option<&Cable>,
+        vehicle_rests: bool,
+        load_rests: bool,
+    ) -> Ext {
+        let mut out = [0.0; 18];
+        let (t, n) = match cable {
+            Some(c) => self.cable_force(x, c),
+            None => (0.0, Vector3::zeros()),
+        };
+        if !vehicle_rests && self.hold != Hold::Still {
+            let mut s = [0.0; 12];
+            s.copy_from_slice(x.get(..12).unwrap_or(&[0.0; 12]));
+            let mut d = self.field(&s, wr);
+            if let (Some(c), true) = (cable, t > 0.0) {
+                let f = n * t;
+                let rot = crate::kinematics::rotation(x[PHI], x[THETA], x[PSI]);
+                let wd = self.inertia_inv * c.attachment_vec().cross(&(rot.transpose() * f));
+                let inv_m = 1.0 / self.mass;
+                d[VX] += f.x * inv_m;
+                d[VY] += f.y * inv_m;
+                d[VZ] += f.z * inv_m;
+                d[P] += wd.x;
+                d[Q] += wd.y;
+                d[R] += wd.z;
+            }
+            if self.hold == Hold::Attitude {
+                for v in d.iter_mut().skip(PHI) {
+                    *v = 0.0;
+                }
+            }
+            for (o, v) in out.iter_mut().zip(d) {
+                *o = v;
+            }
+        }
+        if let (Some(c), false) = (cable, load_rests) {
+            let a = n * (-t / c.mass());
+            out[LX] = x[LV];
+            out[LX + 1] = x[LV + 1];
+            out[LX + 2] = x[LV + 2];
+            out[LV] = a.x;
+            out[LV + 1] = a.y;
+            out[LV + 2] = a.z - self.vehicle.g();
+        }
+        out
+    }
+
+    /// `n` RK4 sub-steps of the vehicle and the load over dt, with the floor rules.
+    fn step_ext(&self, s: &State, wr: &Wrench, dt: f64, n: u32) -> Ext {
+        let h = dt / n as f64;
+        let lift = wr.thrust + self.disturbance.force.z + self.wind.force.z;
+        let g = self.vehicle.g();
+        let weight = self.mass * g;
+        let floor = self.load_floor();
+        let cable = self.load.map(|l| l.cable);
+        let mut x = match &self.load {
+            Some(l) => ext(s, l),
+            None => {
+                let mut x = [0.0; 18];
+                for (o, v) in x.iter_mut().zip(s) {
+                    *o = *v;
+                }
+                x
+            }
+        };
+        let held = self.hold == Hold::Still;
+        for _ in 0..n {
+            let (t, nv) = match &cable {
+                Some(c) => self.cable_force(&x, c),
+                None => (0.0, Vector3::zeros()),
+            };
+            let vehicle_rests =
+                !held && self.ground && x[Z] <= 0.0 && x[VZ] <= 0.0 && lift + t * nv.z <= weight;
+            if vehicle_rests {
+                rest_vehicle(&mut x);
+            }
+            let load_rests = match &cable {
+                Some(c) => x[LX + 2] <= floor && x[LV + 2] <= 0.0 && -t * nv.z <= c.mass() * g,
+                None => false,
+            };
+            if load_rests {
+                rest_load(&mut x, floor);
+            }
+            x = rk4::rk4_step(
+                |y| self.field_ext(y, wr, cable.as_ref(), vehicle_rests, load_rests),
+                &x,
+                h,
+            );
+            if !held && self.ground && x[Z] < 0.0 {
+                rest_vehicle(&mut x);
+            }
+            if cable.is_some() && x[LX + 2] < floor {
+                rest_load(&mut x, floor);
+            }
+        }
+        x
     }
 
     /// [`Plant::step`] for an already computed rotor wrench and a validated dt.
@@ -324,6 +681,44 @@ impl Plant {
             }
         }
         x
+    }
+}
+
+/// The extended state of the vehicle and a load: the vehicle's 12 numbers, then the load's
+/// position (from index [`LX`]) and velocity (from [`LV`]).
+type Ext = [f64; 18];
+/// Index of the load's x in [`Ext`].
+const LX: usize = 12;
+/// Index of the load's vx in [`Ext`].
+const LV: usize = 15;
+
+fn ext(s: &State, l: &Load) -> Ext {
+    let mut x = [0.0; 18];
+    for (o, v) in x
+        .iter_mut()
+        .zip(s.iter().chain(&l.position).chain(&l.velocity))
+    {
+        *o = *v;
+    }
+    x
+}
+
+/// [`at_rest`] on the vehicle's part of an extended state.
+fn rest_vehicle(x: &mut Ext) {
+    let (xx, y, psi) = (x[X], x[Y], x[PSI]);
+    for v in x.iter_mut().take(12) {
+        *v = 0.0;
+    }
+    x[X] = xx;
+    x[Y] = y;
+    x[PSI] = psi;
+}
+
+/// The load at rest on the floor.
+fn rest_load(x: &mut Ext, floor: f64) {
+    x[LX + 2] = floor;
+    for v in x.iter_mut().skip(LV) {
+        *v = 0.0;
     }
 }
 

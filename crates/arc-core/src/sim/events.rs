@@ -3,6 +3,7 @@
 //! at the first control instant where its trigger holds (and not before `not_before`).
 
 use crate::error::{finite, Error};
+use crate::plant::cable::Cable;
 use crate::plant::payload::Payload;
 use crate::plant::{Disturbance, Plant};
 use crate::state::{State, X, Y, Z};
@@ -40,7 +41,17 @@ pub enum Trigger {
 pub enum Action {
     /// Attach (or replace) the payload.
     Attach(Payload),
-    /// Release the payload.
+    /// Hang a load on a cable (replacing any), at rest where it lies: at `position` if given,
+    /// else at the anchor of a [`Trigger::Taut`], else straight down the cable's length from
+    /// the attachment point, or on the floor under it (`Plant::load_position`).
+    AttachCable {
+        /// The cable and its load.
+        cable: Cable,
+        /// Where the load lies (m, inertial), if not where the trigger or the cable says.
+        position: Option<[f64; 3]>,
+    },
+    /// Release the payload and cut the cable: the load leaves the simulation. A no-op with
+    /// nothing attached.
     Release,
     /// Set the external force and torque.
     Disturb(Disturbance),
@@ -104,6 +115,14 @@ impl Event {
                 }
             }
         }
+        if let Action::AttachCable {
+            position: Some(p), ..
+        } = self.action
+        {
+            for v in p {
+                finite("event.cable.position", v)?;
+            }
+        }
         if let Action::Disturb(d) = self.action {
             for v in d.force.iter().chain(d.torque.iter()) {
                 finite("event.disturbance", *v)?;
@@ -137,6 +156,14 @@ impl Event {
                 (p - nalgebra::Vector3::from(anchor)).norm() >= length
             }
         }
+    }
+}
+
+/// The anchor of an event's [`Trigger::Taut`], if it has one.
+fn anchor(e: &Event) -> Option<[f64; 3]> {
+    match e.trigger {
+        Trigger::Taut { anchor, .. } => Some(anchor),
+        _ => None,
     }
 }
 
@@ -184,6 +211,18 @@ impl EventList {
             })
     }
 
+    /// The cables the events will hang, each with where its load will lie if that is known
+    /// before the flight (its `position`, or its Taut trigger's anchor).
+    pub fn cables(&self) -> impl Iterator<Item = (Cable, Option<[f64; 3]>)> + '_ {
+        self.items
+            .iter()
+            .flatten()
+            .filter_map(|(e, _)| match e.action {
+                Action::AttachCable { cable, position } => Some((cable, position.or(anchor(e)))),
+                _ => None,
+            })
+    }
+
     /// True if there are none.
     pub fn is_empty(&self) -> bool {
         self.len == 0
@@ -211,6 +250,11 @@ impl EventList {
                     *fired = true;
                     match e.action {
                         Action::Attach(p) => plant.attach(p),
+                        // Where it lies was checked against the floor by Flight::new; a
+                        // position computed here is never below it.
+                        Action::AttachCable { cable, position } => {
+                            let _ = plant.attach_cable(cable, s, position.or(anchor(e)));
+                        }
                         Action::Release => plant.release(),
                         // Finite (push) and within the plant's bound for the bare vehicle,
                         // the worst case (Flight::new): cannot fail.

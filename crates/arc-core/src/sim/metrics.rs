@@ -563,6 +563,7 @@ mod tests {
             },
             theta_true: [theta_true; 4],
             payload_mass: 0.0,
+            load: crate::plant::cable::LoadSample::NONE,
         }
     }
 

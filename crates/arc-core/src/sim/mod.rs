@@ -165,6 +165,8 @@ pub struct Sample {
     pub theta_true: [f64; 4],
     /// Payload mass carried at t (kg).
     pub payload_mass: f64,
+    /// The load on the cable at t: position, tension, swing angle (NaN without one).
+    pub load: crate::plant::cable::LoadSample,
 }
 
 /// Receives every sample of a flight (e.g. to log it). `()` ignores them.
@@ -238,6 +240,13 @@ impl<C: Controller> Flight<C> {
         let mut bare = Plant::new(*plant.vehicle(), 1)?;
         for d in events.disturbances() {
             bare.set_disturbance(*d)?;
+        }
+        // A cable must be one RK4 can integrate at this dt, its load not below the floor.
+        for (cable, position) in events.cables() {
+            plant.cable_substeps(&cable, dt)?;
+            if position.is_some() {
+                plant.load_position(&cable, &state0, position)?;
+            }
         }
         let theta_box = controller.theta_box();
         Ok(Self {
@@ -366,7 +375,9 @@ impl<C: Controller> Flight<C> {
             w_applied,
             controller: snap,
             theta_true: self.plant.theta_true(),
-            payload_mass: self.plant.payload().map(|p| p.mass()).unwrap_or(0.0),
+            payload_mass: self.plant.payload().map(|p| p.mass()).unwrap_or(0.0)
+                + self.plant.load().map(|l| l.cable.mass()).unwrap_or(0.0),
+            load: self.plant.load_sample(&self.state),
         };
         self.metrics.sample(&sample);
         obs.record(&sample);
@@ -379,7 +390,7 @@ impl<C: Controller> Flight<C> {
                 self.diverged = true;
             }
         }
-        match self.plant.step(&self.state, &w_applied, self.dt) {
+        match self.plant.advance(&self.state, &w_applied, self.dt) {
             Ok(s) if within_envelope(&s) => {
                 if self.plant.ground() {
                     self.metrics.advanced(&self.state, &s, r.z[0]);
