@@ -23,12 +23,14 @@ pub const MAX_LENGTH: f64 = 1e3;
 pub const MAX_MASS: f64 = 1e3;
 /// A 1 mm steel line of 0.6 m: E A / L = 200 GPa · 0.785 mm² / 0.6 m ≈ 2.6·10⁵ N/m.
 pub const STEEL_STIFFNESS: f64 = 2.6e5;
-/// The default: a 1 mm nylon monofilament of 0.6 m, E ≈ 2.5 GPa:
-/// E A / L = 2.5 GPa · 0.785 mm² / 0.6 m ≈ 3.3·10³ N/m (0.4 kg stretches it 1.2 mm).
-pub const DEFAULT_STIFFNESS: f64 = 3.3e3;
+/// The default: a 1 mm nylon monofilament of 0.6 m, E ≈ 2.3 GPa:
+/// E A / L = 2.3 GPa · 0.785 mm² / 0.6 m ≈ 3.0·10³ N/m (0.4 kg stretches it 1.3 mm). Under the
+/// QBall2 its bounce (|λ| ≈ 96 rad/s) needs one RK4 sub-step at 1 ms by the default rule; the
+/// steel line needs nine (docs/derivation.md §3.1, benches/README.md).
+pub const DEFAULT_STIFFNESS: f64 = 3.0e3;
 /// Default damping (N s/m): about 5 % of critical for 0.4 kg on the default line under the
-/// QBall2 (2 ζ √(k μ), μ the reduced mass ≈ 0.33 kg).
-pub const DEFAULT_DAMPING: f64 = 3.3;
+/// QBall2 (2 ζ √(k μ), μ ≈ 0.32 kg across the cable: ζ ≈ 0.048).
+pub const DEFAULT_DAMPING: f64 = 3.0;
 /// Default accuracy rule: |λ|·h ≤ 0.1 per RK4 sub-step, λ the stretch mode's fastest
 /// eigenvalue (RK4's relative error per radian is then about (0.1)⁴/120 ≈ 10⁻⁶).
 pub const DEFAULT_OMEGA_H: f64 = 0.1;
@@ -391,9 +393,8 @@ mod tests {
     fn substeps_follow_the_stiffness() {
         let p = Plant::new(Vehicle::qball2(), 1).unwrap();
         let steel = Cable::new(0.4, [0.03, 0.0, -0.05], 0.6, STEEL_STIFFNESS, 0.0).unwrap();
-        // ω ≈ 980 rad/s across the reduced mass: 10 sub-steps of 0.1 ms at dt = 1 ms.
-        let n = p.cable_substeps(&steel, 1e-3).unwrap();
-        assert!((9..=11).contains(&n), "{n}");
+        // |λ| ≈ 897 rad/s across the cable (1/μ ≈ 3.1 /kg): 9 sub-steps at dt = 1 ms.
+        assert_eq!(p.cable_substeps(&steel, 1e-3).unwrap(), 9);
         let nylon = Cable::new(
             0.4,
             [0.03, 0.0, -0.05],
@@ -401,7 +402,7 @@ mod tests {
             DEFAULT_STIFFNESS,
             DEFAULT_DAMPING,
         );
-        assert!(p.cable_substeps(&nylon.unwrap(), 1e-3).unwrap() <= 2);
+        assert_eq!(p.cable_substeps(&nylon.unwrap(), 1e-3).unwrap(), 1);
         // Too stiff for 1024 sub-steps at this dt: refused, naming the remedy.
         let wire = Cable::new(0.4, [0.0; 3], 0.6, 1e12, 0.0).unwrap();
         assert!(matches!(

@@ -338,8 +338,8 @@ impl Plant {
         match &self.load {
             Some(l) => {
                 let x = ext(s, l);
-                let (t, _) = self.cable_force(&x, &l.cable);
-                let rot = crate::kinematics::rotation(s[PHI], s[THETA], s[PSI]);
+                let rot = rotation_of(&trig(s));
+                let (t, _) = self.cable_force_rot(&x, &l.cable, &rot);
                 let pa = Vector3::new(s[X], s[Y], s[Z]) + rot * l.cable.attachment_vec();
                 let d = Vector3::from(l.position) - pa;
                 let horiz = crate::math::sqrt(d.x * d.x + d.y * d.y);
@@ -454,9 +454,12 @@ impl Plant {
     }
 
     fn field(&self, s: &State, wr: &Wrench) -> State {
-        let (sf, cf) = sin_cos(s[PHI]);
-        let (st, ct) = sin_cos(s[THETA]);
-        let (sp, cp) = sin_cos(s[PSI]);
+        self.field_trig(s, wr, &trig(s))
+    }
+
+    /// [`Plant::field`] with the sines and cosines of the Euler angles already taken.
+    fn field_trig(&self, s: &State, wr: &Wrench, t: &Trig) -> State {
+        let [(sf, cf), (st, ct), (sp, cp)] = *t;
         let g = self.vehicle.g();
         // Third column of R (thrust direction) and third row of R (Rᵀ e3).
         let col3 = Vector3::new(st * cp + sf * ct * sp, st * sp - sf * ct * cp, cf * ct);
@@ -550,7 +553,13 @@ impl Plant {
     /// Tension and the unit vector from the attachment point to the load, for the extended
     /// state `x`.
     fn cable_force(&self, x: &Ext, c: &Cable) -> (f64, Vector3<f64>) {
-        let rot = crate::kinematics::rotation(x[PHI], x[THETA], x[PSI]);
+        let mut s = [0.0; 12];
+        s.copy_from_slice(x.get(..12).unwrap_or(&[0.0; 12]));
+        self.cable_force_rot(x, c, &rotation_of(&trig(&s)))
+    }
+
+    /// [`Plant::cable_force`] with the rotation already built.
+    fn cable_force_rot(&self, x: &Ext, c: &Cable, rot: &Matrix3<f64>) -> (f64, Vector3<f64>) {
         let ra = c.attachment_vec();
         let w = Vector3::new(x[P], x[Q], x[R]);
         let pa = Vector3::new(x[X], x[Y], x[Z]) + rot * ra;
@@ -572,17 +581,18 @@ impl Plant {
         load_rests: bool,
     ) -> Ext {
         let mut out = [0.0; 18];
+        let mut s = [0.0; 12];
+        s.copy_from_slice(x.get(..12).unwrap_or(&[0.0; 12]));
+        let tr = trig(&s);
+        let rot = rotation_of(&tr);
         let (t, n) = match cable {
-            Some(c) => self.cable_force(x, c),
+            Some(c) => self.cable_force_rot(x, c, &rot),
             None => (0.0, Vector3::zeros()),
         };
         if !vehicle_rests && self.hold != Hold::Still {
-            let mut s = [0.0; 12];
-            s.copy_from_slice(x.get(..12).unwrap_or(&[0.0; 12]));
-            let mut d = self.field(&s, wr);
+            let mut d = self.field_trig(&s, wr, &tr);
             if let (Some(c), true) = (cable, t > 0.0) {
                 let f = n * t;
-                let rot = crate::kinematics::rotation(x[PHI], x[THETA], x[PSI]);
                 let wd = self.inertia_inv * c.attachment_vec().cross(&(rot.transpose() * f));
                 let inv_m = 1.0 / self.mass;
                 d[VX] += f.x * inv_m;
@@ -633,17 +643,23 @@ impl Plant {
         };
         let held = self.hold == Hold::Still;
         for _ in 0..n {
-            let (t, nv) = match &cable {
-                Some(c) => self.cable_force(&x, c),
-                None => (0.0, Vector3::zeros()),
+            // The tension's vertical part, taken only when a part may be resting (in flight
+            // neither is, and the sines and cosines are not needed).
+            let on_floor = !held && self.ground && x[Z] <= 0.0 && x[VZ] <= 0.0;
+            let load_down = x[LX + 2] <= floor && x[LV + 2] <= 0.0;
+            let pull = |x: &Ext| match &cable {
+                Some(c) => {
+                    let (t, nv) = self.cable_force(x, c);
+                    t * nv.z
+                }
+                None => 0.0,
             };
-            let vehicle_rests =
-                !held && self.ground && x[Z] <= 0.0 && x[VZ] <= 0.0 && lift + t * nv.z <= weight;
+            let vehicle_rests = on_floor && lift + pull(&x) <= weight;
             if vehicle_rests {
                 rest_vehicle(&mut x);
             }
             let load_rests = match &cable {
-                Some(c) => x[LX + 2] <= floor && x[LV + 2] <= 0.0 && -t * nv.z <= c.mass() * g,
+                Some(c) => load_down && -pull(&x) <= c.mass() * g,
                 None => false,
             };
             if load_rests {
@@ -682,6 +698,29 @@ impl Plant {
         }
         x
     }
+}
+
+/// (sin, cos) of φ, θ, ψ.
+type Trig = [(f64, f64); 3];
+
+fn trig(s: &State) -> Trig {
+    [sin_cos(s[PHI]), sin_cos(s[THETA]), sin_cos(s[PSI])]
+}
+
+/// R = Rz(ψ) Rx(φ) Ry(θ) as [`crate::kinematics::rotation`] builds it, from [`trig`].
+fn rotation_of(t: &Trig) -> Matrix3<f64> {
+    let [(sf, cf), (st, ct), (sp, cp)] = *t;
+    Matrix3::new(
+        ct * cp - sf * st * sp,
+        -cf * sp,
+        st * cp + sf * ct * sp,
+        ct * sp + sf * st * cp,
+        cf * cp,
+        st * sp - sf * ct * cp,
+        -cf * st,
+        sf,
+        cf * ct,
+    )
 }
 
 /// The extended state of the vehicle and a load: the vehicle's 12 numbers, then the load's
