@@ -30,6 +30,48 @@ pub fn maneuver_flight(duration: f64, event_time: f64) -> Flight<AnyController> 
     flight_with_setpoints(duration, event_time, true)
 }
 
+/// The paper's flight with the 0.4 kg on a cable of 0.6 m from the body point
+/// (0.03, 0, −0.05) m instead of rigidly at the centre of mass, hung at rest at `event_time`
+/// straight under the vehicle: `stiffness` N/m, damping 5 % of critical (the defaults of
+/// arc_core::plant::cable scaled to the stiffness).
+pub fn cable_flight(duration: f64, event_time: f64, stiffness: f64) -> Flight<AnyController> {
+    use arc_core::plant::cable::{Cable, DEFAULT_DAMPING, DEFAULT_STIFFNESS};
+    let damping = DEFAULT_DAMPING * libm::sqrt(stiffness / DEFAULT_STIFFNESS);
+    let cable = Cable::new(0.4, [0.03, 0.0, -0.05], 0.6, stiffness, damping).expect("valid cable");
+    let mut events = EventList::new();
+    events
+        .push(Event::at(
+            event_time,
+            Action::AttachCable {
+                cable,
+                position: None,
+            },
+        ))
+        .expect("room for one event");
+    let v = Vehicle::qball2();
+    let mut z = Profile::constant(0.0).expect("valid profile");
+    z.push(Setpoint::Step { at: 1.0, to: 1.0 })
+        .expect("valid setpoint");
+    let c0 = Profile::constant(0.0).expect("valid profile");
+    let reference = ReferenceGenerator::new([c0, c0, z, c0], 4.0, DT).expect("valid reference");
+    let ctrl = AnyController::Arc(ArcController::for_vehicle(&v).expect("valid controller"));
+    Flight::new(
+        Plant::new(v, 1).expect("valid plant"),
+        ctrl,
+        reference,
+        events,
+        [0.0; 12],
+        duration,
+        MetricsConfig::default(),
+    )
+    .expect("valid flight")
+}
+
+/// [`cable_flight`] (30 s, the load hung at 2 s) flown to just before `t` s.
+pub fn cable_flight_at(t: f64, stiffness: f64) -> Flight<AnyController> {
+    fly_to(cable_flight(30.0, 2.0, stiffness), t)
+}
+
 fn flight_with_setpoints(duration: f64, event_time: f64, lateral: bool) -> Flight<AnyController> {
     let v = Vehicle::qball2();
     let plant = Plant::new(v, 1).expect("valid plant");

@@ -6,7 +6,8 @@
 //!
 //! Usage: `icount <case>` with case one of `arc_step`, `arc_step_desired`, `arc_step_ffi`,
 //! `arc_step_maneuver`,
-//! `closed_loop_step`, `closed_loop_step_maneuver`, `closed_loop_step_sensing`, `estimator_step`,
+//! `closed_loop_step`, `closed_loop_step_maneuver`, `closed_loop_step_sensing`,
+//! `closed_loop_step_cable`, `closed_loop_step_cable_steel`, `estimator_step`,
 //! `prefilter_update`, `rk4_step`;
 //! prints the function to collect in and the number of calls it makes, so the script divides
 //! the collected count by it. Without valgrind it just runs (a smoke test).
@@ -15,7 +16,7 @@ use std::hint::black_box;
 use std::process::ExitCode;
 
 use arc_benches::{
-    maneuver_flight_at, paper_flight_at, paper_flight_sensing_at, recorded_inputs,
+    cable_flight_at, maneuver_flight_at, paper_flight_at, paper_flight_sensing_at, recorded_inputs,
     recorded_maneuver_inputs, Inputs, DT,
 };
 use arc_core::control::{ArcController, Regressor};
@@ -151,6 +152,14 @@ fn run(case: &str) -> Option<bool> {
         "closed_loop_step" => periods(paper_flight_at(T0)),
         "closed_loop_step_maneuver" => periods(maneuver_flight_at(T_MANEUVER)),
         "closed_loop_step_sensing" => periods(paper_flight_sensing_at(T0)),
+        // The same second with the 0.4 kg hanging on the default (nylon) cable, and on steel.
+        "closed_loop_step_cable" => periods(cable_flight_at(
+            T0,
+            arc_core::plant::cable::DEFAULT_STIFFNESS,
+        )),
+        "closed_loop_step_cable_steel" => {
+            periods(cable_flight_at(T0, arc_core::plant::cable::STEEL_STIFFNESS))
+        }
         "estimator_step" => {
             // One period of the translational estimator: predict, and a frame every 10th
             // period (100 Hz at 1 kHz), 10 ms late; converged first on a slow circle, whose
@@ -235,7 +244,8 @@ fn main() -> ExitCode {
         None => {
             eprintln!(
                 "usage: icount arc_step|arc_step_desired|arc_step_ffi|arc_step_maneuver|closed_loop_step|\
-                 closed_loop_step_maneuver|closed_loop_step_sensing|estimator_step|prefilter_update|\
+                 closed_loop_step_maneuver|closed_loop_step_sensing|closed_loop_step_cable|\
+                 closed_loop_step_cable_steel|estimator_step|prefilter_update|\
                  rk4_step"
             );
             ExitCode::from(2)
