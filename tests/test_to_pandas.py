@@ -41,6 +41,7 @@ def test_every_logged_array_is_in_the_frame(flight):
         "u": [f"u{i}" for i in range(1, 5)],
         "errors": ["e1", "e2", "e5", "e6", "e9", "e10", "e11", "e12"],
         "desired_tilt": ["phi_d", "theta_d"],
+        "load_position": ["load_x", "load_y", "load_z"],
     }
     for key, cols in by_name.items():
         np.testing.assert_array_equal(df[cols].to_numpy(), log[key], err_msg=key)
@@ -49,7 +50,9 @@ def test_every_logged_array_is_in_the_frame(flight):
         np.testing.assert_array_equal(got, log["reference"][:, i, :])
     np.testing.assert_array_equal(df["payload_mass"].to_numpy(), log["payload_mass"])
     np.testing.assert_array_equal(df["flags"].to_numpy(), log["flags"])
-    covered = set(by_name) | {"t", "reference", "payload_mass", "flags"}
+    for key in ("cable_tension", "swing_angle"):
+        np.testing.assert_array_equal(df[key].to_numpy(), log[key])
+    covered = set(by_name) | {"t", "reference", "payload_mass", "flags", "cable_tension", "swing_angle"}
     assert covered == set(log), f"log arrays without columns: {set(log) - covered}"
     assert np.isnan(df["meas_x"]).any(), "the dropout's stale positions are NaN in the frame"
 

@@ -1,6 +1,6 @@
 """Type stubs of the compiled extension quadarc._core (checked by mypy.stubtest)."""
 
-from typing import Callable, SupportsIndex, final
+from typing import Callable, Literal, SupportsIndex, final
 
 import numpy as np
 import numpy.typing as npt
@@ -28,6 +28,7 @@ __all__ = [
     "TranslationalEstimator",
     "estimator_defaults",
     "arc_defaults",
+    "cable_defaults",
     "check_spec",
     "fly",
     "hover_command",
@@ -90,7 +91,38 @@ class Payload:
 
 @final
 class Plant:
-    def __new__(cls, vehicle: Vehicle, substeps: int = 1, ground: bool = True) -> Plant: ...
+    def __new__(
+        cls,
+        vehicle: Vehicle,
+        substeps: int = 1,
+        ground: bool = True,
+        hold: Literal["free", "attitude", "still"] | None = None,
+        floor_depth: float | None = None,
+    ) -> Plant: ...
+    @property
+    def hold(self) -> str: ...
+    @property
+    def floor_depth(self) -> float: ...
+    @property
+    def load(self) -> _F64Array | None: ...
+    def attach_cable(
+        self,
+        mass: float,
+        attachment: ArrayLike,
+        length: float,
+        stiffness: float | None = None,
+        damping: float | None = None,
+        omega_h: float | None = None,
+        position: ArrayLike | None = None,
+        velocity: ArrayLike | None = None,
+        state: ArrayLike | None = None,
+    ) -> None: ...
+    def set_load(self, position: ArrayLike, velocity: ArrayLike) -> None: ...
+    def cable_tension(self, state: ArrayLike) -> float: ...
+    def substeps_for(self, dt: float) -> int: ...
+    def simulate_load(
+        self, state0: ArrayLike, w_sequence: ArrayLike, dt: float
+    ) -> tuple[_F64Array, _F64Array, _F64Array]: ...
     @property
     def vehicle(self) -> Vehicle: ...
     @property
@@ -140,6 +172,7 @@ def pid_defaults(vehicle: Vehicle | None = None) -> dict[str, object]: ...
 def outer_triple_pole(pole: float, vehicle: Vehicle | None = None) -> dict[str, float]: ...
 def sensing_defaults() -> dict[str, object]: ...
 def rotor_lag_defaults() -> dict[str, object]: ...
+def cable_defaults() -> dict[str, float]: ...
 def outcome_limits() -> dict[str, float]: ...
 def estimator_defaults() -> dict[str, float]: ...
 @final

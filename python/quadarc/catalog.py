@@ -12,6 +12,7 @@ from quadarc._checks import real, vector
 from quadarc._tuned import tuned_gains
 from quadarc.scenario import (
     At,
+    AttachCable,
     AttachPayload,
     Channel,
     Event,
@@ -77,6 +78,9 @@ def paper_experiment(
     rotor_lag: dict[str, Any] | None = None,
     seed: int = 0,
     tuned: bool = True,
+    cable: bool = False,
+    cable_stiffness: float | None = None,
+    cable_damping: float | None = None,
     **params: Any,
 ) -> Scenario:
     """The paper's experiment (Section IV, Figs 6-8), in simulation.
@@ -95,6 +99,12 @@ def paper_experiment(
     by default as in the paper. With ``tuned`` the controller starts from the gains of the fair
     tuning procedure (``quadarc.tuning``; committed in data/tuned_gains.json); ``params``
     override controller parameters on top.
+
+    With ``cable`` the object hangs on the wire as flown: a point mass of its own on a
+    spring-damper line (``quadarc.AttachCable``; ``cable_stiffness`` N/m and ``cable_damping``
+    N s/m default to ``quadarc.cable_defaults()``), hung when the wire goes taut, at rest on
+    the floor where it lies, lifted off when the tension exceeds its weight, swinging after;
+    the release cuts the wire (docs/derivation.md §3.1).
     """
     if controller not in ("arc", "pid"):
         raise ValueError(f"controller must be 'arc' or 'pid', got {controller!r}")
@@ -114,10 +124,18 @@ def paper_experiment(
     if tuned:
         ctrl.update(tuned_gains()[controller]["params"])
     ctrl.update(params)
+    if not isinstance(cable, bool):
+        raise TypeError(f"cable must be a bool, got {type(cable).__name__}")
+    if cable:
+        attach: Any = AttachCable(payload, (ax, ay, az), float(wire_length), stiffness=cable_stiffness,
+                                  damping=cable_damping)
+    else:
+        attach = AttachPayload(payload, carried_at)
     return Scenario(
-        name=f"paper-experiment-{controller}",
+        name=f"paper-experiment-{'cable-' if cable else ''}{controller}",
         description=(
-            f"climb {climb} m lifting {payload} kg on a {wire_length} m wire, +{x_move} m in x at "
+            f"climb {climb} m lifting {payload} kg on a {wire_length} m "
+            f"{'cable' if cable else 'wire'}, +{x_move} m in x at "
             f"{ramp_rate} m/s, back releasing it midway, land; {controller.upper()}, "
             f"{'ideal' if ideal_sensing else 'QBall2-like'} sensing"
         ),
@@ -125,7 +143,7 @@ def paper_experiment(
         z=Channel(0.0, (Step(t_climb, climb), Step(t_land, 0.0))),
         x=Channel(0.0, (Ramp(t_out, x_move, ramp_rate), Ramp(t_back, 0.0, ramp_rate))),
         events=(
-            Event(Taut(offset=(ax, ay, az), anchor=anchor, length=float(wire_length)), AttachPayload(payload, carried_at)),
+            Event(Taut(offset=(ax, ay, az), anchor=anchor, length=float(wire_length)), attach),
             Event(XBelow(release_x), ReleasePayload(), not_before=t_back),
         ),
         controller=controller,
@@ -133,6 +151,7 @@ def paper_experiment(
         sensing=None if ideal_sensing else dict(sensing or {}),
         rotor_lag=None if rotor_lag is None else dict(rotor_lag),
         seed=seed,
+        floor_depth=float(floor_depth) if cable else None,
     )
 
 
@@ -151,6 +170,8 @@ _BUILDERS: dict[str, Callable[..., Scenario]] = {
     "paper-experiment": paper_experiment,
     "paper-experiment-pid": _variant(paper_experiment, controller="pid"),
     "paper-experiment-rotor-lag": _variant(paper_experiment, rotor_lag={}),
+    "paper-experiment-cable": _variant(paper_experiment, cable=True),
+    "paper-experiment-cable-pid": _variant(paper_experiment, cable=True, controller="pid"),
 }
 
 

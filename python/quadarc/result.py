@@ -39,9 +39,12 @@ LOG_FIELDS = {
     "desired_tilt": "desired roll and pitch (2,) from the outer loop (rad)",
     "u": "virtual inputs asked for (4,), w² units",
     "flags": "status flag bits",
-    "payload_mass": "payload carried (kg)",
+    "payload_mass": "payload attached (kg): the rigid payload's and the cable load's",
     "measurement": "what the controller saw (12,), plant layout (the state itself with ideal sensing)",
     "w_applied": "mean rotor speeds the plant received (4,) (= w without rotor lag)",
+    "load_position": "position of the load on the cable (3,) [x, y, z] (m; NaN without one)",
+    "cable_tension": "the cable's tension (N; NaN without a load on a cable)",
+    "swing_angle": "angle of the cable from straight down (rad; NaN without a load on a cable)",
 }
 
 
@@ -115,7 +118,9 @@ class FlightResult:
         the position was stale), each reference and its derivatives, the setpoints, the commands
         (``w1`` …) and those the rotors got (``w_applied1`` …), the estimates ``theta_hat1`` … of the
         design model's Θ (not the pitch angle) and the truth ``theta_true1`` …, the virtual
-        inputs, the errors, the desired tilt, the payload mass, the raw ``flags`` and one boolean
+        inputs, the errors, the desired tilt, the payload mass, the load on the cable
+        (``load_x``, ``load_y``, ``load_z``, ``cable_tension``, ``swing_angle``; NaN without
+        one), the raw ``flags`` and one boolean
         column per flag (``flag_input_rejected`` …, from ``quadarc._core.FLAG_BITS``)."""
         try:
             import pandas as pd
@@ -148,6 +153,12 @@ class FlightResult:
         cols["phi_d"] = log["desired_tilt"][:, 0]
         cols["theta_d"] = log["desired_tilt"][:, 1]
         cols["payload_mass"] = log["payload_mass"]
+        if "load_position" in log:
+            for i, n in enumerate(("load_x", "load_y", "load_z")):
+                cols[n] = log["load_position"][:, i]
+        for k in ("cable_tension", "swing_angle"):
+            if k in log:
+                cols[k] = log[k]
         flags = log["flags"]
         cols["flags"] = flags
         for name, bit in _core.FLAG_BITS.items():

@@ -24,6 +24,7 @@ __all__ = [
     "AltitudeAbove",
     "AltitudeBelow",
     "At",
+    "AttachCable",
     "AttachPayload",
     "Channel",
     "Disturb",
@@ -158,8 +159,37 @@ class AttachPayload:
 
 
 @dataclass(frozen=True)
+class AttachCable:
+    """Hang a load of ``mass`` kg on a cable of rest ``length`` m from the body point
+    ``attachment`` (m), at rest where it lies: at ``position`` if given, else at the anchor of a
+    ``Taut`` trigger, else straight down the cable from the attachment point (or on the floor
+    under it). ``stiffness`` (N/m), ``damping`` (N s/m) and ``omega_h`` (the RK4 accuracy rule,
+    |λ|·h per sub-step) default to ``quadarc.cable_defaults()`` (docs/derivation.md §3.1). A
+    point farther than ``length`` from the attachment point is brought in along the line to it.
+    The controller is not told; ``ReleasePayload`` cuts the cable."""
+
+    mass: float
+    attachment: tuple[float, float, float]
+    length: float
+    stiffness: float | None = None
+    damping: float | None = None
+    position: tuple[float, float, float] | None = None
+    omega_h: float | None = None
+
+    def _spec(self, where: str = "action") -> tuple[Any, ...]:
+        def opt(v: Any, name: str) -> float | None:
+            return None if v is None else real(v, f"{where}.{name}")
+
+        return ("attach_cable", real(self.mass, f"{where}.mass"), vector(self.attachment, 3, f"{where}.attachment"),
+                real(self.length, f"{where}.length"), opt(self.stiffness, "stiffness"), opt(self.damping, "damping"),
+                None if self.position is None else vector(self.position, 3, f"{where}.position"),
+                opt(self.omega_h, "omega_h"))
+
+
+@dataclass(frozen=True)
 class ReleasePayload:
-    """Release the payload."""
+    """Release the payload and cut the cable, if any (the load leaves the simulation); a
+    no-op with nothing attached."""
 
     def _spec(self, where: str = "action") -> tuple[Any, ...]:
         return ("release",)
@@ -187,9 +217,9 @@ class RotorEfficiency:
 
 
 Trigger = Union[At, AltitudeAbove, AltitudeBelow, XAbove, XBelow, Taut]
-Action = Union[AttachPayload, ReleasePayload, Disturb, RotorEfficiency]
+Action = Union[AttachPayload, AttachCable, ReleasePayload, Disturb, RotorEfficiency]
 _TRIGGERS = (At, AltitudeAbove, AltitudeBelow, XAbove, XBelow, Taut)
-_ACTIONS = (AttachPayload, ReleasePayload, Disturb, RotorEfficiency)
+_ACTIONS = (AttachPayload, AttachCable, ReleasePayload, Disturb, RotorEfficiency)
 
 
 @dataclass(frozen=True)
@@ -234,6 +264,8 @@ class Scenario:
     ``wind`` is None or a dict: ``mean`` (3,) m/s, ``dryden`` {``w20``, ``altitude``} (MIL-F-8785C
     turbulence), ``gusts`` [{``start``, ``duration``, ``peak`` (3,)}] (1-cosine), ``drag`` N s/m,
     ``centre_of_pressure`` (3,) m. ``seed`` seeds the sensor noise and the turbulence.
+    ``floor_depth`` (m) puts the floor plane that far below the vehicle's resting centre of mass
+    (z = 0): a load on a cable rests on it (None: ``quadarc.cable_defaults()["floor_depth"]``).
     ``limits`` overrides the limits that decide the flight's outcome (``metrics["outcome"]``; see
     ``quadarc.outcome_limits()`` and quadarc.outcome).
     """
@@ -246,6 +278,7 @@ class Scenario:
     dt: float = 1e-3
     substeps: int = 1
     ground: bool = True
+    floor_depth: float | None = None
     initial_state: tuple[float, ...] = (0.0,) * 12
     filter_bandwidth: float = 4.0
     x: Channel = Channel()
@@ -318,6 +351,7 @@ class Scenario:
             "duration": duration,
             "substeps": integer(self.substeps, "substeps", 1, MAX_SUBSTEPS),
             "ground": flag(self.ground, "ground"),
+            "floor_depth": None if self.floor_depth is None else real(self.floor_depth, "floor_depth"),
             "initial_state": vector(self.initial_state, 12, "initial_state"),
             "filter_bandwidth": real(self.filter_bandwidth, "filter_bandwidth"),
             "setpoints": channels,

@@ -30,7 +30,10 @@ or describe one from scratch (every key optional; these are the defaults of quad
     changes = [{ kind = "step", at = 1.0, to = 1.0 }, { kind = "ramp", at = 10.0, to = 0.5, rate = 0.1 }]
     [[events]]
     trigger = { kind = "time", t = 8.0 }        # or altitude_above/altitude_below (z), x_above/x_below (x)
-    action = { kind = "attach", mass = 0.4, offset = [0.0, 0.0, -0.1] }   # or release, disturb, rotor_efficiency
+    action = { kind = "attach", mass = 0.4, offset = [0.0, 0.0, -0.1] }   # or attach_cable, release, disturb, rotor_efficiency
+    # attach_cable: { kind = "attach_cable", mass = 0.4, attachment = [0.03, 0, -0.05], length = 0.6,
+    #                 stiffness = 3000.0, damping = 3.3, position = [0.03, 0, -0.15], omega_h = 0.1 }
+    #                 (stiffness, damping, position, omega_h optional; see quadarc.AttachCable)
     [controller_params]
     k2 = 3.0
     [sensing]                          # present: QBall2-like sensing with these overrides
@@ -59,6 +62,7 @@ from quadarc.scenario import (
     AltitudeAbove,
     AltitudeBelow,
     At,
+    AttachCable,
     AttachPayload,
     Channel,
     Disturb,
@@ -80,10 +84,12 @@ class ScenarioFileError(ValueError):
     """A scenario file is malformed; the message names the key."""
 
 
-_TOP = {"base", "base_args", "name", "description", "duration", "dt", "substeps", "ground", "controller", "seed",
+_TOP = {"base", "base_args", "name", "description", "duration", "dt", "substeps", "ground", "floor_depth", "controller",
+        "seed",
         "filter_bandwidth", "initial_state", "vehicle", "model", "setpoints", "events", "controller_params", "sensing",
         "rotor_lag", "wind", "z_band", "theta_band", "limits"}
-_SCALARS = {"name", "description", "duration", "dt", "substeps", "ground", "controller", "seed", "filter_bandwidth",
+_SCALARS = {"name", "description", "duration", "dt", "substeps", "ground", "floor_depth", "controller", "seed",
+            "filter_bandwidth",
             "z_band", "theta_band"}
 
 
@@ -190,6 +196,18 @@ def _action(d: Any, where: str) -> Any:
         _check(d, {"kind", "mass", "offset"}, where)
         return AttachPayload(_num(_need(d, "mass", where), f"{where}.mass"),
                              _nums(d.get("offset", [0.0, 0.0, 0.0]), 3, f"{where}.offset"))
+    if kind == "attach_cable":
+        _check(d, {"kind", "mass", "attachment", "length", "stiffness", "damping", "position", "omega_h"}, where)
+
+        def opt(key: str) -> float | None:
+            return None if key not in d else _num(d[key], f"{where}.{key}")
+
+        return AttachCable(_num(_need(d, "mass", where), f"{where}.mass"),
+                           _nums(_need(d, "attachment", where), 3, f"{where}.attachment"),
+                           _num(_need(d, "length", where), f"{where}.length"), stiffness=opt("stiffness"),
+                           damping=opt("damping"),
+                           position=None if "position" not in d else _nums(d["position"], 3, f"{where}.position"),
+                           omega_h=opt("omega_h"))
     if kind == "release":
         _check(d, {"kind"}, where)
         return ReleasePayload()
@@ -200,7 +218,7 @@ def _action(d: Any, where: str) -> Any:
     if kind == "rotor_efficiency":
         _check(d, {"kind", "efficiency"}, where)
         return RotorEfficiency(_nums(_need(d, "efficiency", where), 4, f"{where}.efficiency"))
-    raise ScenarioFileError(f"{where}.kind must be attach, release, disturb or rotor_efficiency, got {kind!r}")
+    raise ScenarioFileError(f"{where}.kind must be attach, attach_cable, release, disturb or rotor_efficiency, got {kind!r}")
 
 
 def scenario_from_dict(d: Mapping[str, Any]) -> Scenario:

@@ -37,6 +37,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(sweep::sweep, m)?)?;
     m.add_function(wrap_pyfunction!(flight::sensing_defaults, m)?)?;
     m.add_function(wrap_pyfunction!(flight::rotor_lag_defaults, m)?)?;
+    m.add_function(wrap_pyfunction!(flight::cable_defaults, m)?)?;
     m.add_function(wrap_pyfunction!(flight::outcome_limits, m)?)?;
     m.add_function(wrap_pyfunction!(plant::to_paper_state, m)?)?;
     m.add_function(wrap_pyfunction!(plant::hover_command, m)?)?;

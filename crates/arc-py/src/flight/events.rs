@@ -10,6 +10,7 @@ use arc_core::{Disturbance, Payload};
 
 use crate::arrays::{real, string, vector};
 use crate::errors::{param, param_at, ParameterError};
+use arc_core::plant::cable::{Cable, DEFAULT_DAMPING, DEFAULT_OMEGA_H, DEFAULT_STIFFNESS};
 
 /// Item `i` of an event's tuple, or an error naming the tuple and saying how long it must be.
 fn item<'py>(
@@ -75,6 +76,7 @@ pub fn action(obj: &Bound<'_, PyAny>) -> PyResult<Action> {
     let kind = string(&item(obj, 0, "event action", 1)?, "event action kind")?;
     let need = match kind.as_str() {
         "attach" | "disturb" => 3,
+        "attach_cable" => 8,
         "rotor_efficiency" => 2,
         _ => 1,
     };
@@ -85,6 +87,25 @@ pub fn action(obj: &Bound<'_, PyAny>) -> PyResult<Action> {
             let mass = real(&obj.get_item(1)?, "payload mass")?;
             let offset = vector::<3>(&obj.get_item(2)?, "payload offset")?;
             Action::Attach(Payload::new(mass, offset).map_err(param)?)
+        }
+        "attach_cable" => {
+            let get = |i: usize| obj.get_item(i);
+            let cable = cable_from(
+                &get(1)?,
+                &get(2)?,
+                &get(3)?,
+                &get(4)?,
+                &get(5)?,
+                &get(7)?,
+                "cable",
+            )?;
+            let pos = get(6)?;
+            let position = if pos.is_none() {
+                None
+            } else {
+                Some(vector::<3>(&pos, "cable position")?)
+            };
+            Action::AttachCable { cable, position }
         }
         "release" => Action::Release,
         "disturb" => Action::Disturb(Disturbance {
@@ -100,4 +121,48 @@ pub fn action(obj: &Bound<'_, PyAny>) -> PyResult<Action> {
             )))
         }
     })
+}
+
+/// `value` as a real, or `default` when it is None.
+fn real_or(obj: &Bound<'_, PyAny>, name: &str, default: f64) -> PyResult<f64> {
+    if obj.is_none() {
+        Ok(default)
+    } else {
+        real(obj, name)
+    }
+}
+
+/// A cable from Python values (None: the core's default stiffness, damping and omega_h).
+pub fn cable_from(
+    mass: &Bound<'_, PyAny>,
+    attachment: &Bound<'_, PyAny>,
+    length: &Bound<'_, PyAny>,
+    stiffness: &Bound<'_, PyAny>,
+    damping: &Bound<'_, PyAny>,
+    omega_h: &Bound<'_, PyAny>,
+    what: &str,
+) -> PyResult<Cable> {
+    let mass = real(mass, &format!("{what} mass"))?;
+    let attachment = vector::<3>(attachment, &format!("{what} attachment"))?;
+    let length = real(length, &format!("{what} length"))?;
+    let k = real_or(stiffness, &format!("{what} stiffness"), DEFAULT_STIFFNESS)?;
+    let c = real_or(damping, &format!("{what} damping"), DEFAULT_DAMPING)?;
+    let oh = real_or(omega_h, &format!("{what} omega_h"), DEFAULT_OMEGA_H)?;
+    Cable::new(mass, attachment, length, k, c)
+        .and_then(|c| c.with_omega_h(oh))
+        .map_err(param)
+}
+
+/// The cable's defaults: stiffness (N/m), damping (N s/m), omega_h (|λ|·h per RK4 sub-step),
+/// the steel line's stiffness for comparison, and the plant's default floor depth (m).
+#[pyfunction]
+pub fn cable_defaults(py: Python<'_>) -> PyResult<Bound<'_, pyo3::types::PyDict>> {
+    let d = pyo3::types::PyDict::new(py);
+    d.set_item("stiffness", DEFAULT_STIFFNESS)?;
+    d.set_item("damping", DEFAULT_DAMPING)?;
+    d.set_item("omega_h", DEFAULT_OMEGA_H)?;
+    d.set_item("steel_stiffness", arc_core::plant::cable::STEEL_STIFFNESS)?;
+    d.set_item("max_omega_h", arc_core::plant::cable::MAX_OMEGA_H)?;
+    d.set_item("floor_depth", arc_core::plant::DEFAULT_FLOOR_DEPTH)?;
+    Ok(d)
 }

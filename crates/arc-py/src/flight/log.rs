@@ -29,6 +29,9 @@ pub struct Log {
     payload_mass: Vec<f64>,
     measurement: Vec<[f64; 12]>,
     w_applied: Vec<[f64; 4]>,
+    load_position: Vec<[f64; 3]>,
+    cable_tension: Vec<f64>,
+    swing_angle: Vec<f64>,
 }
 
 /// A number of kB (or bytes, `unit` = 1) after `key` in a /proc-style text.
@@ -67,7 +70,8 @@ pub fn allocatable_bytes() -> Option<usize> {
 }
 
 /// Bytes one logged sample takes (every column of [`Log`]).
-pub const LOG_SAMPLE_BYTES: usize = 8 * (1 + 12 + 16 + 4 + 4 + 4 + 4 + 8 + 2 + 4 + 1 + 12 + 4) + 4;
+pub const LOG_SAMPLE_BYTES: usize =
+    8 * (1 + 12 + 16 + 4 + 4 + 4 + 4 + 8 + 2 + 4 + 1 + 12 + 4 + 3 + 1 + 1) + 4;
 
 /// Samples a log of every `every`-th of `capacity` periods holds, and their bytes (None when
 /// the count overflows).
@@ -122,6 +126,9 @@ impl Log {
             payload_mass: Vec::with_capacity(n),
             measurement: Vec::with_capacity(n),
             w_applied: Vec::with_capacity(n),
+            load_position: Vec::with_capacity(n),
+            cable_tension: Vec::with_capacity(n),
+            swing_angle: Vec::with_capacity(n),
             ..Self::default()
         }
     }
@@ -153,6 +160,9 @@ impl Observer for Log {
             p[0], p[1], p[2], v[0], v[1], v[2], e[0], e[1], e[2], w[0], w[1], w[2],
         ]);
         self.w_applied.push(s.w_applied);
+        self.load_position.push(s.load.position);
+        self.cable_tension.push(s.load.tension);
+        self.swing_angle.push(s.load.swing);
     }
 }
 
@@ -186,6 +196,15 @@ impl Log {
         )?;
         d.set_item("measurement", cols(self.measurement)?.into_pyarray(py))?;
         d.set_item("w_applied", cols(self.w_applied)?.into_pyarray(py))?;
+        d.set_item("load_position", cols(self.load_position)?.into_pyarray(py))?;
+        d.set_item(
+            "cable_tension",
+            Array1::from(self.cable_tension).into_pyarray(py),
+        )?;
+        d.set_item(
+            "swing_angle",
+            Array1::from(self.swing_angle).into_pyarray(py),
+        )?;
         Ok(d)
     }
 }

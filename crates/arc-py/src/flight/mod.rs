@@ -13,6 +13,7 @@ mod wind;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
+pub use events::{cable_defaults, cable_from};
 pub use log::{check_fits, log_size, Log};
 pub use metrics::{metrics_dict, outcome_limits};
 pub use sensing::sensing_defaults;

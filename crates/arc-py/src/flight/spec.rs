@@ -25,7 +25,8 @@ use crate::dict::{defaults_dict, dict, optional_dict, read_table, req, unknown_k
 use crate::errors::{param, param_at, within, ParameterError};
 use crate::vehicle::PyVehicle;
 
-const SPEC_KEYS: [&str; 17] = [
+const SPEC_KEYS: [&str; 18] = [
+    "floor_depth",
     "wind",
     "model",
     "seed",
@@ -98,6 +99,11 @@ pub fn parse_spec(spec: &Bound<'_, PyDict>) -> PyResult<FlightSpec> {
     }
     let mut plant = Plant::new(v, substeps).map_err(param)?;
     plant.set_ground(ground);
+    if let Some(d) = spec.get_item("floor_depth")?.filter(|d| !d.is_none()) {
+        plant
+            .set_floor_depth(real(&d, "floor_depth")?)
+            .map_err(param)?;
+    }
     let reference = ReferenceGenerator::new(profiles, omega, dt).map_err(param)?;
     let mut events = EventList::new();
     if let Some(evs) = spec.get_item("events")? {
