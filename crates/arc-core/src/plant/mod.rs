@@ -444,10 +444,7 @@ impl Plant {
         Ok(match &self.load {
             Some(l) => {
                 let cable = l.cable;
-                let d = self.field_ext(&ext(s, l), &wr, Some(&cable), false, false);
-                let mut out = [0.0; 12];
-                out.copy_from_slice(d.get(..12).unwrap_or(&[0.0; 12]));
-                out
+                vehicle_part(&self.field_ext(&ext(s, l), &wr, Some(&cable), false, false))
             }
             None => self.field(s, &wr),
         })
@@ -533,19 +530,17 @@ impl Plant {
         let wr = self.rotor_wrench(w)?;
         let n = self.substeps_for(dt)?;
         let x = self.step_ext(s, &wr, dt, n);
-        let mut next = [0.0; 12];
-        next.copy_from_slice(x.get(..12).unwrap_or(&[0.0; 12]));
+        let next = vehicle_part(&x);
         check_state(&next)?;
         if let Some(l) = &mut self.load {
-            let mut pos = [0.0; 3];
-            let mut vel = [0.0; 3];
-            pos.copy_from_slice(x.get(12..15).unwrap_or(&[0.0; 3]));
-            vel.copy_from_slice(x.get(15..18).unwrap_or(&[0.0; 3]));
-            for v in pos.iter().chain(&vel) {
-                finite("load state", *v)?;
+            if !crate::math::all_finite(&x[LX..]) {
+                return Err(Error::NotFinite {
+                    field: "load state",
+                    value: f64::NAN,
+                });
             }
-            l.position = pos;
-            l.velocity = vel;
+            l.position.copy_from_slice(&x[LX..LV]);
+            l.velocity.copy_from_slice(&x[LV..]);
         }
         Ok(next)
     }
@@ -553,9 +548,7 @@ impl Plant {
     /// Tension and the unit vector from the attachment point to the load, for the extended
     /// state `x`.
     fn cable_force(&self, x: &Ext, c: &Cable) -> (f64, Vector3<f64>) {
-        let mut s = [0.0; 12];
-        s.copy_from_slice(x.get(..12).unwrap_or(&[0.0; 12]));
-        self.cable_force_rot(x, c, &rotation_of(&trig(&s)))
+        self.cable_force_rot(x, c, &rotation_of(&trig(&vehicle_part(x))))
     }
 
     /// [`Plant::cable_force`] with the rotation already built.
@@ -581,8 +574,7 @@ impl Plant {
         load_rests: bool,
     ) -> Ext {
         let mut out = [0.0; 18];
-        let mut s = [0.0; 12];
-        s.copy_from_slice(x.get(..12).unwrap_or(&[0.0; 12]));
+        let s = vehicle_part(x);
         let tr = trig(&s);
         let rot = rotation_of(&tr);
         let (t, n) = match cable {
@@ -607,9 +599,7 @@ impl Plant {
                     *v = 0.0;
                 }
             }
-            for (o, v) in out.iter_mut().zip(d) {
-                *o = v;
-            }
+            out[..LX].copy_from_slice(&d);
         }
         if let (Some(c), false) = (cable, load_rests) {
             let a = n * (-t / c.mass());
@@ -633,13 +623,7 @@ impl Plant {
         let cable = self.load.map(|l| l.cable);
         let mut x = match &self.load {
             Some(l) => ext(s, l),
-            None => {
-                let mut x = [0.0; 18];
-                for (o, v) in x.iter_mut().zip(s) {
-                    *o = *v;
-                }
-                x
-            }
+            None => ext_vehicle(s),
         };
         let held = self.hold == Hold::Still;
         for _ in 0..n {
@@ -732,14 +716,24 @@ const LX: usize = 12;
 const LV: usize = 15;
 
 fn ext(s: &State, l: &Load) -> Ext {
-    let mut x = [0.0; 18];
-    for (o, v) in x
-        .iter_mut()
-        .zip(s.iter().chain(&l.position).chain(&l.velocity))
-    {
-        *o = *v;
-    }
+    let mut x = ext_vehicle(s);
+    x[LX..LV].copy_from_slice(&l.position);
+    x[LV..].copy_from_slice(&l.velocity);
     x
+}
+
+/// The vehicle's state in an extended one (the load's part zero).
+fn ext_vehicle(s: &State) -> Ext {
+    let mut x = [0.0; 18];
+    x[..LX].copy_from_slice(s);
+    x
+}
+
+/// The vehicle's part of an extended state.
+fn vehicle_part(x: &Ext) -> State {
+    let mut s = [0.0; 12];
+    s.copy_from_slice(&x[..LX]);
+    s
 }
 
 /// [`at_rest`] on the vehicle's part of an extended state.
