@@ -48,23 +48,7 @@ pub fn cable_flight(duration: f64, event_time: f64, stiffness: f64) -> Flight<An
             },
         ))
         .expect("room for one event");
-    let v = Vehicle::qball2();
-    let mut z = Profile::constant(0.0).expect("valid profile");
-    z.push(Setpoint::Step { at: 1.0, to: 1.0 })
-        .expect("valid setpoint");
-    let c0 = Profile::constant(0.0).expect("valid profile");
-    let reference = ReferenceGenerator::new([c0, c0, z, c0], 4.0, DT).expect("valid reference");
-    let ctrl = AnyController::Arc(ArcController::for_vehicle(&v).expect("valid controller"));
-    Flight::new(
-        Plant::new(v, 1).expect("valid plant"),
-        ctrl,
-        reference,
-        events,
-        [0.0; 12],
-        duration,
-        MetricsConfig::default(),
-    )
-    .expect("valid flight")
+    flight_with(duration, false, events)
 }
 
 /// [`cable_flight`] (30 s, the load hung at 2 s) flown to just before `t` s.
@@ -73,6 +57,17 @@ pub fn cable_flight_at(t: f64, stiffness: f64) -> Flight<AnyController> {
 }
 
 fn flight_with_setpoints(duration: f64, event_time: f64, lateral: bool) -> Flight<AnyController> {
+    let mut events = EventList::new();
+    events
+        .push(Event::at(
+            event_time,
+            Action::Attach(Payload::new(0.4, [0.0; 3]).expect("valid payload")),
+        ))
+        .expect("room for one event");
+    flight_with(duration, lateral, events)
+}
+
+fn flight_with(duration: f64, lateral: bool, events: EventList) -> Flight<AnyController> {
     let v = Vehicle::qball2();
     let plant = Plant::new(v, 1).expect("valid plant");
     let mut z = Profile::constant(0.0).expect("valid profile");
@@ -93,13 +88,6 @@ fn flight_with_setpoints(duration: f64, event_time: f64, lateral: bool) -> Fligh
             .expect("valid setpoint");
     }
     let reference = ReferenceGenerator::new([x, y, z, psi], 4.0, DT).expect("valid reference");
-    let mut events = EventList::new();
-    events
-        .push(Event::at(
-            event_time,
-            Action::Attach(Payload::new(0.4, [0.0; 3]).expect("valid payload")),
-        ))
-        .expect("room for one event");
     let ctrl = AnyController::Arc(ArcController::for_vehicle(&v).expect("valid controller"));
     Flight::new(
         plant,

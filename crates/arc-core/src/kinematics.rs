@@ -17,9 +17,11 @@ pub const MIN_COS_ROLL: f64 = 1e-3;
 
 /// R = Rz(ψ) Rx(φ) Ry(θ), multiplied out as in eq. (2).
 pub fn rotation(phi: f64, theta: f64, psi: f64) -> Matrix3<f64> {
-    let (sf, cf) = sin_cos(phi);
-    let (st, ct) = sin_cos(theta);
-    let (sp, cp) = sin_cos(psi);
+    rotation_of([sin_cos(phi), sin_cos(theta), sin_cos(psi)])
+}
+
+/// [`rotation`] from the (sine, cosine) pairs of φ, θ and ψ already taken.
+pub fn rotation_of([(sf, cf), (st, ct), (sp, cp)]: [(f64, f64); 3]) -> Matrix3<f64> {
     Matrix3::new(
         ct * cp - sf * st * sp,
         -cf * sp,

@@ -691,20 +691,9 @@ fn trig(s: &State) -> Trig {
     [sin_cos(s[PHI]), sin_cos(s[THETA]), sin_cos(s[PSI])]
 }
 
-/// R = Rz(ψ) Rx(φ) Ry(θ) as [`crate::kinematics::rotation`] builds it, from [`trig`].
+/// R = Rz(ψ) Rx(φ) Ry(θ) from [`trig`].
 fn rotation_of(t: &Trig) -> Matrix3<f64> {
-    let [(sf, cf), (st, ct), (sp, cp)] = *t;
-    Matrix3::new(
-        ct * cp - sf * st * sp,
-        -cf * sp,
-        st * cp + sf * ct * sp,
-        ct * sp + sf * st * cp,
-        cf * cp,
-        st * sp - sf * ct * cp,
-        -cf * st,
-        sf,
-        cf * ct,
-    )
+    crate::kinematics::rotation_of(*t)
 }
 
 /// The extended state of the vehicle and a load: the vehicle's 12 numbers, then the load's
