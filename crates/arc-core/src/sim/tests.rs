@@ -140,3 +140,75 @@ fn a_scripted_disturbance_the_plant_would_refuse_is_refused_with_the_flight() {
     );
     assert!(build(5.0).is_ok());
 }
+
+/// A hover at 1 m with a load hung at `t_attach` s (lying at `position`) and cut at 4 s.
+fn cable_flight(
+    position: Option<[f64; 3]>,
+    stiffness: f64,
+) -> Result<Flight<ArcController>, Error> {
+    use crate::plant::cable::Cable;
+    let v = Vehicle::qball2();
+    let mut z = Profile::constant(0.0).unwrap();
+    z.push(Setpoint::Step { at: 0.5, to: 1.0 }).unwrap();
+    let c0 = Profile::constant(0.0).unwrap();
+    let reference = ReferenceGenerator::new([c0, c0, z, c0], 4.0, 1e-3).unwrap();
+    let cable = Cable::new(0.4, [0.0, 0.0, -0.05], 0.6, stiffness, 1.0)?;
+    let mut events = EventList::new();
+    events.push(Event::at(0.0, Action::AttachCable { cable, position }))?;
+    events.push(Event::at(4.0, Action::Release))?;
+    events.push(Event::at(4.5, Action::Release))?; // nothing attached any more: a no-op
+    let ctrl = ArcController::new(ArcConfig::for_vehicle(&v)).unwrap();
+    Flight::new(
+        Plant::new(v, 1).unwrap(),
+        ctrl,
+        reference,
+        events,
+        [0.0; 12],
+        6.0,
+        MetricsConfig::default(),
+    )
+}
+
+#[test]
+fn a_load_on_a_cable_is_picked_up_from_the_floor_carried_and_cut() {
+    struct Watch {
+        lifted: bool,
+        max_tension: f64,
+        after_cut: bool,
+    }
+    impl Observer for Watch {
+        fn record(&mut self, s: &Sample) {
+            let l = s.load;
+            if s.t < 4.0 {
+                assert!(l.tension >= 0.0 && l.position[2] >= -0.15, "{l:?}");
+                self.lifted |= l.position[2] > 0.0;
+                self.max_tension = self.max_tension.max(l.tension);
+            } else {
+                self.after_cut = l.tension.is_nan() && s.payload_mass == 0.0;
+            }
+        }
+    }
+    let mut f = cable_flight(Some([0.0, 0.0, -0.15]), 3.0e3).unwrap();
+    let mut w = Watch {
+        lifted: false,
+        max_tension: 0.0,
+        after_cut: false,
+    };
+    let m = f.run(&mut w);
+    assert_eq!(m.outcome, outcome::Outcome::Ok);
+    assert!(w.lifted && w.max_tension > 0.4 * 9.81 && w.after_cut);
+    assert!(f.plant().load().is_none());
+}
+
+#[test]
+fn a_cable_flight_refuses_a_load_below_the_floor_and_a_cable_too_stiff() {
+    assert!(matches!(
+        cable_flight(Some([0.0, 0.0, -0.2]), 3.0e3),
+        Err(Error::OutOfRange { value, .. }) if value == -0.2
+    ));
+    assert!(matches!(
+        cable_flight(None, 1e13),
+        Err(Error::OutOfRange { max, .. }) if max == 1024.0
+    ));
+    assert!(cable_flight(None, 3.0e3).is_ok());
+}
