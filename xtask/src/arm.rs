@@ -368,7 +368,7 @@ fn nopanic(command: &str, feature: &str) -> Command {
 fn no_panic_host(p: &mut Progress) -> Result {
     let proof = nopanic("run", "prove").read()?;
     print_prefixed("  ", &proof);
-    p.ok("arc-nopanic: linked with #[no_panic] on ArcController::step, reset, TranslationalEstimator::predict, correct and the C ABI's controller and estimator (init, predict, correct, get) functions");
+    p.ok("arc-nopanic: linked with #[no_panic] on ArcController::step, reset, TranslationalEstimator::predict, correct, Plant::advance with a load on a cable and the C ABI's controller and estimator (init, predict, correct, get) functions");
     let log = out("nopanic-control.log");
     let linked = nopanic("build", "negative-control").log_to(&log)?;
     if linked {

@@ -1,8 +1,9 @@
-//! The no-panic proof of the controller step and of the translational estimator's predict and
-//! correct: each function below wraps one entry point, and
-//! with the `prove` feature each carries `#[no_panic]`. no-panic makes the link fail unless the
-//! optimiser removed every path by which the function could panic, so a successful link of this
-//! program (profile `nopanic`: release with fat LTO) proves those entry points panic-free.
+//! The no-panic proof of the controller step, of the translational estimator's predict and
+//! correct and of the plant's step with a load on a cable: each function below wraps one
+//! entry point, and with the `prove` feature each carries `#[no_panic]`. no-panic makes the
+//! link fail unless the optimiser removed every path by which the function could panic, so a
+//! successful link of this program (profile `nopanic`: release with fat LTO) proves those entry
+//! points panic-free.
 //!
 //! The C ABI's functions are wrapped through their Rust-ABI twins in `arc_ffi::controller` and
 //! `arc_ffi::estimator`: a
@@ -17,9 +18,10 @@ use std::mem::MaybeUninit;
 use std::ptr;
 
 use arc_core::control::ArcController;
+use arc_core::plant::cable::{Cable, DEFAULT_DAMPING, DEFAULT_STIFFNESS};
 use arc_core::reference::{Profile, ReferenceGenerator, ReferenceSample, Setpoint};
 use arc_core::sensing::translational::{EstimatorConfig, TranslationalEstimator};
-use arc_core::{Commands, Measurement, Plant, Vehicle};
+use arc_core::{Commands, Measurement, Plant, State, Vehicle};
 use arc_ffi as ffi;
 #[cfg(feature = "prove")]
 use no_panic::no_panic;
@@ -29,6 +31,19 @@ use no_panic::no_panic;
 #[inline(never)]
 fn core_step(c: &mut ArcController, m: &Measurement, r: &ReferenceSample, dt: f64) -> Commands {
     c.step(m, r, dt)
+}
+
+/// `Plant::advance` with a load on a cable: the vehicle and the load in the same RK4
+/// sub-steps, the floor rules, the checks.
+#[cfg_attr(feature = "prove", no_panic)]
+#[inline(never)]
+fn plant_advance(
+    p: &mut Plant,
+    s: &State,
+    w: &Commands,
+    dt: f64,
+) -> Result<State, arc_core::Error> {
+    p.advance(s, w, dt)
 }
 
 /// `ArcController::reset`.
@@ -285,18 +300,45 @@ fn main() {
             u32::from(estimate.position.map(f64::to_bits) != est.position().map(f64::to_bits));
         reference.advance();
     }
+    // A load on a cable picked up from the floor by a climbing vehicle.
+    let Ok(cable) = Cable::new(
+        0.4,
+        [0.03, 0.0, -0.05],
+        0.6,
+        DEFAULT_STIFFNESS,
+        DEFAULT_DAMPING,
+    ) else {
+        return;
+    };
+    let mut carrier = plant;
+    if carrier
+        .attach_cable(cable, &[0.0; 12], Some([0.03, 0.0, -0.15]))
+        .is_err()
+    {
+        return;
+    }
+    let mut sc = [0.0; 12];
+    let climb = black_box([0.7; 4]);
+    for _ in 0..1000 {
+        match plant_advance(&mut carrier, black_box(&sc), &climb, dt) {
+            Ok(next) => sc = next,
+            Err(_) => break,
+        }
+    }
+    let load_z = carrier.load().map(|l| l.position[2]).unwrap_or(f64::NAN);
     #[cfg(feature = "negative-control")]
     println!("{}", may_panic(&status.w, black_box(7)));
     println!(
         "no-panic proof linked (feature prove: {}); 2000 periods, z = {:.6} m, \
          theta_hat1 = {:.6}, estimated z = {:.6} m from {fused} frames fused, C-ABI result \
-         codes summed = {codes}, periods where the C ABI and the Rust API differ = {differ}",
+         codes summed = {codes}, periods where the C ABI and the Rust API differ = {differ}, \
+         a load on a cable lifted to z = {load_z:.6} m",
         cfg!(feature = "prove"),
         s[2],
         status.theta_hat[0],
         est.position()[2],
     );
-    if codes != 0 || differ != 0 || fused < 190 {
+    if codes != 0 || differ != 0 || fused < 190 || load_z.is_nan() || load_z <= 0.0 {
         std::process::exit(1);
     }
 }
