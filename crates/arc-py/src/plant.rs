@@ -176,10 +176,10 @@ impl PyPlant {
         self.inner.substeps_for(dt).map_err(param)
     }
 
-    /// Like `simulate`, and also the load's state (N+1, 6) and the cable's tension (N+1,)
-    /// at each instant (NaN without a load). The plant keeps the load's last state.
+    /// Like `simulate` (the plant left as it was), and also the load's state (N+1, 6) and the
+    /// cable's tension (N+1,) at each instant (NaN without a load).
     fn simulate_load<'py>(
-        &mut self,
+        &self,
         py: Python<'py>,
         state0: &Bound<'py, PyAny>,
         w_sequence: &Bound<'py, PyAny>,
@@ -192,7 +192,7 @@ impl PyPlant {
         let mut loads: Vec<[f64; 6]> = room_for(n, "w_sequence", 6)?;
         let mut tension: Vec<f64> = room_for(n, "w_sequence", 1)?;
         let mut plant = self.inner;
-        let (out, loads, tension, plant) = py.detach(move || {
+        let (out, loads, tension) = py.detach(move || {
             let mut s = s0;
             let look = |p: &arc_core::Plant, s: &[f64; 12]| {
                 let mut v = [f64::NAN; 6];
@@ -216,9 +216,8 @@ impl PyPlant {
                 loads.push(l);
                 tension.push(if s[0].is_nan() { f64::NAN } else { t });
             }
-            (out, loads, tension, plant)
+            (out, loads, tension)
         });
-        self.inner = plant;
         Ok((
             to_numpy_rows(py, out)?,
             to_numpy_rows(py, loads)?,
@@ -336,10 +335,11 @@ impl PyPlant {
         Ok(PyArray1::from_slice(py, &s1))
     }
 
-    /// The states (N+1, 12) under the command sequence; with a load on a cable the plant
-    /// keeps the load's last state (`simulate_load` returns the load's states too).
+    /// The states (N+1, 12) under the command sequence, the plant left as it was (with a
+    /// load on a cable the load starts from the plant's and moves with the vehicle;
+    /// `simulate_load` returns its states too).
     fn simulate<'py>(
-        &mut self,
+        &self,
         py: Python<'py>,
         state0: &Bound<'py, PyAny>,
         w_sequence: &Bound<'py, PyAny>,
@@ -349,7 +349,7 @@ impl PyPlant {
         self.inner.substeps_for(dt).map_err(param)?;
         let mut out: Vec<[f64; 12]> = room_for(ws.len().saturating_add(1), "w_sequence", 12)?;
         let mut plant = self.inner;
-        let (out, plant) = py.detach(move || {
+        let out = py.detach(move || {
             let mut s = s0;
             out.push(s);
             for w in &ws {
@@ -360,9 +360,8 @@ impl PyPlant {
                 }
                 out.push(s);
             }
-            (out, plant)
+            out
         });
-        self.inner = plant;
         to_numpy_rows(py, out)
     }
 
