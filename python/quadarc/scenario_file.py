@@ -312,6 +312,14 @@ def _trigger_dict(t: Any) -> dict[str, Any]:
 def _action_dict(a: Any) -> dict[str, Any]:
     if isinstance(a, AttachPayload):
         return {"kind": "attach", "mass": a.mass, "offset": list(a.offset)}
+    if isinstance(a, AttachCable):
+        d = {"kind": "attach_cable", "mass": a.mass, "attachment": list(a.attachment), "length": a.length}
+        for k in ("stiffness", "damping", "omega_h"):
+            if getattr(a, k) is not None:
+                d[k] = getattr(a, k)
+        if a.position is not None:
+            d["position"] = list(a.position)
+        return d
     if isinstance(a, ReleasePayload):
         return {"kind": "release"}
     if isinstance(a, Disturb):
