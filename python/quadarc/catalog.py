@@ -67,6 +67,7 @@ def paper_experiment(
     floor_depth: float = 0.15,
     climb: float = 1.0,
     x_move: float = 1.0,
+    release_x: float | None = None,
     ramp_rate: float = 0.2,
     t_climb: float = 1.0,
     t_out: float = 8.0,
@@ -92,13 +93,14 @@ def paper_experiment(
     from the object, the object is carried as a rigid point mass ``wire_length`` below the
     attachment point (no swing), so its weight twists the vehicle. With the defaults the wire
     goes taut at z ≈ 0.5 m. (2) At ``t_out`` move +``x_move`` m in x on a bounded ramp of
-    ``ramp_rate`` m/s. (3) At ``t_back`` return, releasing the object when x passes the
-    midpoint. (4) At ``t_land`` descend to the start height and land. Setpoints pass through the
-    8th-order filter. QBall2-like sensing (``sensing`` overrides ``quadarc.sensing_defaults()``)
-    unless ``ideal_sensing``; ``rotor_lag`` (overrides of ``quadarc.rotor_lag_defaults()``) off
-    by default as in the paper. With ``tuned`` the controller starts from the gains of the fair
-    tuning procedure (``quadarc.tuning``; committed in data/tuned_gains.json); ``params``
-    override controller parameters on top.
+    ``ramp_rate`` m/s. (3) At ``t_back`` return, releasing the object when x passes
+    ``release_x`` m (None: the midpoint, ``x_move / 2``). (4) At ``t_land`` descend to the start
+    height and land. Setpoints pass through the 8th-order filter. QBall2-like sensing
+    (``sensing`` overrides ``quadarc.sensing_defaults()``) unless ``ideal_sensing``;
+    ``rotor_lag`` (overrides of ``quadarc.rotor_lag_defaults()``) off by default as in the paper.
+    With ``tuned`` the controller starts from the gains of the fair tuning procedure
+    (``quadarc.tuning``; committed in data/tuned_gains.json); ``params`` override controller
+    parameters on top.
 
     With ``cable`` the object hangs on the wire as flown: a point mass of its own on a
     spring-damper line (``quadarc.AttachCable``; ``cable_stiffness`` N/m and ``cable_damping``
@@ -119,7 +121,7 @@ def paper_experiment(
             raise TypeError(f"{name} must be a dict of overrides or None, got {type(val).__name__}")
     anchor = (ax, ay, -float(floor_depth))
     carried_at = (ax, ay, az - float(wire_length))
-    release_x = x_move / 2.0
+    release_x = x_move / 2.0 if release_x is None else real(release_x, "release_x")
     ctrl: dict[str, Any] = {}
     if tuned:
         ctrl.update(tuned_gains()[controller]["params"])
