@@ -25,7 +25,7 @@ LAYERS = [
     ["simulate", "report", "sweep.progress", "sweep.columns", "sweep.table", "sweep.grid"],
     ["tuning", "sweep.batches"],
     ["faults", "sweep.run"],
-    ["noise_study"],
+    ["noise_study", "compare"],
     ["experiment"],
     ["cli", "sweep"],
     [""],

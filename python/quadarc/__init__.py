@@ -59,6 +59,9 @@ from quadarc.scenario import (
 from quadarc.simulate import simulate
 from quadarc.sweep import SweepResult, sweep
 
+# The verdict with error bars: quadarc.compare.run(...), quadarc.compare.write(...).
+from quadarc import compare
+
 __all__ = [
     "STATE_NAMES",
     "AltitudeAbove",
@@ -85,6 +88,7 @@ __all__ = [
     "XBelow",
     "arc_defaults",
     "cable_defaults",
+    "compare",
     "estimator_defaults",
     "TranslationalEstimator",
     "outcome_limits",

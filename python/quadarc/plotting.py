@@ -312,3 +312,46 @@ def noise_study_figure(curves: Mapping[tuple[float, str], Mapping[str, Any]], pa
     fig.savefig(path, dpi=130)
     plt.close(fig)
     return path
+
+
+def compare_figure(values: Mapping[str, Any], differences: Mapping[str, tuple[Any, tuple[float, float]]], quantity: str,
+                   path: Path, title: str) -> Path:
+    """One claim of the comparison: left, a box per controller of its usable values (NaN are the
+    unusable ones, counted under the box); right, a box per pair of the paired differences with
+    their median's bootstrap interval, and zero."""
+    plt = _plt()
+    fig, (left, right) = plt.subplots(1, 2, figsize=(11, 4.6),
+                                      gridspec_kw={"width_ratios": [len(values), max(1.5, len(differences))]})
+    labels, data = [], []
+    for label, v in values.items():
+        a = np.asarray(v, dtype=float)
+        ok = a[np.isfinite(a)]
+        labels.append(f"{label}\n{len(ok)} of {len(a)} usable")
+        data.append(ok)
+    left.boxplot(data, tick_labels=labels, whis=(5, 95), showfliers=True)
+    left.set_ylabel(quantity)
+    left.set_xlabel("controller (box: quartiles, whiskers: 5–95 %)")
+    left.grid(alpha=0.3, axis="y")
+    if differences:
+        dl, dd = [], []
+        for label, (d, _) in differences.items():
+            dl.append(f"{label}\n{len(d)} pairs")
+            dd.append(np.asarray(d, dtype=float))
+        right.boxplot(dd, tick_labels=dl, whis=(5, 95), showfliers=True)
+        for i, (d, (lo, hi)) in enumerate(differences.values()):
+            if len(d) and np.isfinite(lo):
+                med = float(np.median(d))
+                right.errorbar([i + 1.25], [med], yerr=[[med - lo], [hi - med]], fmt="D", color="C3", capsize=4,
+                               label="median, 95 % bootstrap interval" if i == 0 else None)
+        right.axhline(0.0, color="k", lw=0.8, ls="--", label="no difference (below: ARC smaller)")
+        right.set_ylabel(f"ARC − baseline, {quantity}")
+        right.set_xlabel("pair (same flight, seed, plant and payload)")
+        right.grid(alpha=0.3, axis="y")
+        right.legend(fontsize="small")
+    else:
+        right.set_axis_off()
+    fig.suptitle(title)
+    fig.tight_layout()
+    fig.savefig(path, dpi=130)
+    plt.close(fig)
+    return path
