@@ -3,6 +3,8 @@ against independent computations, the verdict rule on constructed data, the unce
 sampler, that the controllers never fly on the truth, and a small real comparison end to end
 through the API and the command line."""
 
+import contextlib
+import io
 from concurrent.futures import ThreadPoolExecutor
 
 import numpy as np
@@ -11,7 +13,7 @@ from hypothesis import given
 from hypothesis import strategies as st
 
 import quadarc
-from quadarc import compare
+from quadarc import cli, compare
 from quadarc.scenario import CONTROLLERS
 
 CLAIM = compare.CLAIMS[0]
@@ -228,3 +230,30 @@ def test_write_gives_the_table_and_a_figure_per_claim(small, tmp_path):
     for p in written:
         assert p.stat().st_size > 0
     assert (tmp_path / "fig_compare_recovery.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+def test_the_command_line_writes_its_table_and_figures(tmp_path):
+    out = io.StringIO()
+    with contextlib.redirect_stdout(out), contextlib.redirect_stderr(io.StringIO()):
+        code = cli.main(["compare", "--n", "2", "--seed", "1", "--controllers", "arc,pid", "--resamples", "200",
+                         "--out", str(tmp_path)])
+    assert code == 0
+    assert "wall time" in out.getvalue() and "verdict" in out.getvalue()
+    assert "A verdict with error bars" in (tmp_path / "compare.md").read_text()
+    assert (tmp_path / "fig_compare_lift_off_drop.png").stat().st_size > 0
+
+
+@pytest.mark.parametrize("args, needle", [
+    (["--controllers", "arc,nope"], "known: arc"), (["--n", "0"], "n must"), (["--resamples", "0"], "resamples"),
+])
+def test_the_command_line_refuses_bad_arguments_before_flying_or_writing(tmp_path, capsys, args, needle):
+    assert cli.main(["compare", "--out", str(tmp_path / "new"), *args]) == 2
+    assert needle in capsys.readouterr().err and not (tmp_path / "new").exists()
+
+
+def test_the_command_line_checks_its_folder_before_flying(tmp_path, capsys, monkeypatch):
+    monkeypatch.setattr(compare, "sweep", lambda *a, **k: pytest.fail("flew before checking --out"))
+    blocker = tmp_path / "file"
+    blocker.write_text("")
+    assert cli.main(["compare", "--n", "1", "--out", str(blocker / "sub")]) == 2
+    assert str(blocker) in capsys.readouterr().err

@@ -5,6 +5,8 @@
     quadarc run --replay RUN          fly a saved run again and check its bits
     quadarc tune [--out FILE]         re-run the fair tuning of both controllers
     quadarc faults [--out FILE]       faults and disturbances, both controllers, one table
+    quadarc compare [options]         every controller on the same uncertain flights: a verdict
+                                      per claim with bootstrap intervals
     quadarc list                      the built-in scenarios
 """
 
@@ -184,6 +186,40 @@ def cmd_faults(args: argparse.Namespace) -> int:
     return 0
 
 
+def _names(text: str) -> list[str]:
+    return [c.strip() for c in text.split(",") if c.strip()]
+
+
+def cmd_compare(args: argparse.Namespace) -> int:
+    from quadarc import compare
+
+    controllers = None if args.controllers is None else _names(args.controllers)
+    # The arguments, then --out (creating Staged's folder), checked before any flight.
+    compare.check(args.n, args.seed, controllers, args.resamples)
+    executor = None
+    if args.dask is not None:
+        from dask.distributed import Client
+
+        executor = Client(args.dask)
+    t0 = time.perf_counter()
+    with Staged(Path(args.out)) as staged:
+        try:
+            cmp = compare.run(args.n, args.seed, controllers, resamples=args.resamples, executor=executor,
+                              progress=lambda i, n: _progress(i, n, "flights", t0))
+        finally:
+            if executor is not None:
+                executor.close()
+        written = compare.write(cmp, staged.path)
+        rel = [p.relative_to(staged.path) for p in written]
+        staged.commit()
+    print(compare.describe_method(cmp) + cmp.markdown())
+    print(f"wall time {time.perf_counter() - t0:.1f} s (flights {cmp.seconds:.1f} s)")
+    print("wrote:")
+    for p in rel:
+        print(f"  {staged.root / p}")
+    return 0
+
+
 def cmd_list(args: argparse.Namespace) -> int:
     for n in catalog.names():
         print(f"{n:36} {catalog.get(n).description}")
@@ -223,6 +259,21 @@ def build_parser() -> argparse.ArgumentParser:
     fl.add_argument("--out", default="out/faults.md", help="where to write the table (default: out/faults.md)")
     fl.add_argument("--seed", type=int, default=0, help="noise seed (default: 0)")
     fl.set_defaults(func=cmd_faults)
+    from quadarc.compare import N_FLIGHTS, RESAMPLES
+
+    cp = sub.add_parser("compare", help="every controller on the same uncertain flights: a verdict per claim",
+                        description="Fly every controller on the same flights of the paper's experiment across noise "
+                                    "seeds and a plant and payload uncertainty the controllers do not know (see "
+                                    "quadarc.compare and docs/experiment.md), and judge each of the paper's claims by "
+                                    "paired differences with bootstrap intervals. Writes compare.md, compare.csv and "
+                                    "fig_compare_<claim>.png into --out.")
+    cp.add_argument("--n", type=int, default=N_FLIGHTS, help=f"flights per controller (default: {N_FLIGHTS})")
+    cp.add_argument("--seed", type=int, default=0, help="seed of the uncertainty and noise draws (default: 0)")
+    cp.add_argument("--controllers", help="comma-separated controller names, arc among them (default: every one)")
+    cp.add_argument("--resamples", type=int, default=RESAMPLES, help=f"bootstrap resamples (default: {RESAMPLES})")
+    cp.add_argument("--dask", metavar="ADDRESS", help="fly on this dask.distributed scheduler")
+    cp.add_argument("--out", default="out/compare", help="output directory (default: out/compare)")
+    cp.set_defaults(func=cmd_compare)
     ls = sub.add_parser("list", help="list the built-in scenarios")
     ls.set_defaults(func=cmd_list)
     return p

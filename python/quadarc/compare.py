@@ -63,7 +63,7 @@ from quadarc.scenario import CONTROLLERS, Scenario
 from quadarc.sweep.run import sweep
 
 __all__ = ["CLAIMS", "FACTORS", "N_FLIGHTS", "RANGES", "RESAMPLES", "Claim", "Comparison", "Pair",
-           "bootstrap_interval", "judge", "run", "sample_uncertainty", "scenarios", "verdict", "write"]
+           "bootstrap_interval", "check", "judge", "run", "sample_uncertainty", "scenarios", "verdict", "write"]
 
 #: Flights per controller of ``quadarc compare`` and ``quadarc reproduce``.
 N_FLIGHTS = 200
@@ -428,6 +428,14 @@ def judge(claim: Claim, baseline: str, arc: Any, base: Any, factors: Mapping[str
     return Pair(claim, baseline, int(both.sum()), med, interval, wa, wb, 1.0 - wa - wb, word, split, splits)
 
 
+def check(n: Any = N_FLIGHTS, seed: Any = 0, controllers: Sequence[str] | None = None, resamples: Any = RESAMPLES,
+          ranges: Mapping[str, Any] | None = None) -> tuple[int, int, list[str], int, dict[str, tuple[float, float]]]:
+    """``run``'s arguments checked (a ValueError or TypeError naming the bad one) and normalised:
+    n, seed, the controllers (ARC first), resamples, the ranges."""
+    return (_count(n, "n"), noise_seed(seed), _controllers(controllers), _count(resamples, "resamples"),
+            _ranges(ranges))
+
+
 def run(n: int = N_FLIGHTS, seed: int = 0, controllers: Sequence[str] | None = None, *,
         ranges: Mapping[str, Any] | None = None, resamples: int = RESAMPLES, executor: Any = None,
         threads: int | None = None, progress: Any = False) -> Comparison:
@@ -435,11 +443,7 @@ def run(n: int = N_FLIGHTS, seed: int = 0, controllers: Sequence[str] | None = N
     "arc" must be among them, the others are its baselines) on quadarc.sweep (``executor``: a
     dask.distributed.Client or a concurrent.futures executor; ``threads``, ``progress`` as
     there), and judge every claim per baseline."""
-    n = _count(n, "n")
-    seed = noise_seed(seed)
-    ctrls = _controllers(controllers)
-    resamples = _count(resamples, "resamples")
-    rs = _ranges(ranges)
+    n, seed, ctrls, resamples, rs = check(n, seed, controllers, resamples, ranges)
     sample = sample_uncertainty(n, seed, rs)
     flights = scenarios(sample, ctrls)
     t0 = time.perf_counter()
