@@ -63,7 +63,7 @@ def test_the_bootstrap_interval_is_reproducible_and_moves_with_the_data(xs, shif
 
 @pytest.mark.parametrize("kwargs, name", [
     ({"x": []}, "x"), ({"x": [[1.0, 2.0]]}, "x"), ({"x": [1.0, np.nan]}, "x"), ({"x": [1.0, np.inf]}, "x"),
-    ({"resamples": 0}, "resamples"), ({"resamples": 1.5}, "resamples"), ({"level": 1.0}, "level"),
+    ({"resamples": 0}, "resamples"), ({"level": 1.0}, "level"),
     ({"level": float("nan")}, "level"),
 ])
 def test_the_bootstrap_refuses_bad_input_naming_it(kwargs, name):
@@ -150,7 +150,7 @@ def test_the_sampler_honours_any_valid_range(lo, width, seed, n):
 
 
 @pytest.mark.parametrize("kwargs, name", [
-    ({"n": 0}, "n"), ({"n": -3}, "n"), ({"n": 2.0}, "n"), ({"n": True}, "n"), ({"seed": -1}, "seed"),
+    ({"n": 0}, "n"), ({"n": -3}, "n"), ({"seed": -1}, "seed"),
     ({"ranges": {"mass": (1.1, 0.9)}}, "mass"), ({"ranges": {"mass": (0.0, 1.1)}}, "mass"),
     ({"ranges": {"payload": (0.2, float("inf"))}}, "payload"), ({"ranges": {"ct": (float("nan"), 1.0)}}, "ct"),
     ({"ranges": {"wire_length": (0.05, 0.5)}}, "wire_length"), ({"ranges": {"release_x": (0.5, 1.2)}}, "release_x"),
@@ -162,6 +162,18 @@ def test_the_sampler_refuses_bad_input_naming_it(kwargs, name):
         compare.sample_uncertainty(**args)
 
 
+@pytest.mark.parametrize("kwargs, name", [({"n": 2.0}, "n"), ({"n": True}, "n"), ({"seed": 0, "ranges": [1]}, "ranges")])
+def test_the_sampler_refuses_a_wrong_type_naming_it(kwargs, name):
+    args = {"n": 5, **kwargs}
+    with pytest.raises(TypeError, match=name):
+        compare.sample_uncertainty(**args)
+
+
+def test_the_bootstrap_refuses_a_fractional_count():
+    with pytest.raises(TypeError, match="resamples"):
+        compare.bootstrap_interval([1.0, 2.0], resamples=1.5)
+
+
 def test_unknown_controllers_list_the_known_ones():
     with pytest.raises(ValueError, match="known: " + ", ".join(CONTROLLERS)):
         compare.run(2, controllers=["arc", "lqr"])
@@ -169,6 +181,8 @@ def test_unknown_controllers_list_the_known_ones():
         compare.run(2, controllers=["arc"])
     with pytest.raises(ValueError, match="n must"):
         compare.run(0)
+    with pytest.raises(TypeError, match="controllers"):
+        compare.run(2, controllers="arc,pid")
 
 
 # The flights ---------------------------------------------------------------------------------------
@@ -245,6 +259,7 @@ def test_the_command_line_writes_its_table_and_figures(tmp_path):
 
 @pytest.mark.parametrize("args, needle", [
     (["--controllers", "arc,nope"], "known: arc"), (["--n", "0"], "n must"), (["--resamples", "0"], "resamples"),
+    (["--controllers", "arc"], "baseline"),
 ])
 def test_the_command_line_refuses_bad_arguments_before_flying_or_writing(tmp_path, capsys, args, needle):
     assert cli.main(["compare", "--out", str(tmp_path / "new"), *args]) == 2

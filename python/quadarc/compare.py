@@ -47,7 +47,6 @@ from __future__ import annotations
 import csv
 import io
 import math
-import operator
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -56,7 +55,7 @@ from typing import Any, Callable, Mapping, Sequence
 import numpy as np
 
 from quadarc import catalog, plotting
-from quadarc._checks import is_bool, noise_seed, real
+from quadarc._checks import integer, noise_seed, real
 from quadarc._core import Vehicle
 from quadarc.report import markdown_table
 from quadarc.scenario import CONTROLLERS, Scenario
@@ -134,15 +133,8 @@ CLAIMS: tuple[Claim, ...] = (
 
 
 def _count(v: Any, name: str) -> int:
-    if is_bool(v) or isinstance(v, float):
-        raise ValueError(f"{name} must be an integer >= 1, got {v!r}")
-    try:
-        k = operator.index(v)
-    except TypeError:
-        raise ValueError(f"{name} must be an integer >= 1, got {v!r}") from None
-    if k < 1:
-        raise ValueError(f"{name} must be an integer >= 1, got {k}")
-    return k
+    """A count >= 1: an integer (not a bool, not a float: a TypeError), a ParameterError below 1."""
+    return integer(v, name, 1, 2**62)
 
 
 def _ranges(ranges: Mapping[str, Any] | None) -> dict[str, tuple[float, float]]:
