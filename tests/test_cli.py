@@ -26,7 +26,9 @@ def test_reproduce_writes_figures_and_tables(tmp_path):
                  "fig6_experiment_z.png", "fig7_experiment_theta1.png", "fig8_experiment_x.png",
                  "experiment_metrics.md", "experiment_metrics.csv", "experiment_metrics.json",
                  "sensitivity.md", "fig_sensitivity_pid_altitude.png", "noise_study.md", "noise_study.csv",
-                 "fig_noise_study.png", "report.md"]:
+                 "fig_noise_study.png", "compare.md", "compare.csv", "fig_compare_lift_off_drop.png",
+                 "fig_compare_release_drift.png", "fig_compare_recovery.png", "fig_compare_x_overshoot.png",
+                 "fig_compare_x_steady_error.png", "report.md"]:
         assert (tmp_path / name).stat().st_size > 0, name
     table = json.loads((tmp_path / "paper_simulation_metrics.json").read_text())
     arc = table["ARC (Table I)"]["events"][0]
@@ -37,6 +39,7 @@ def test_reproduce_writes_figures_and_tables(tmp_path):
     assert "ranking" in (tmp_path / "sensitivity.md").read_text()
     report = (tmp_path / "report.md").read_text()
     assert "## Motion-capture noise and latency" in report and "ARC, desired regressor" in report
+    assert "## A verdict with error bars" in report and "x steady-state error" in report
 
 
 def test_run_a_scenario_with_a_payload(tmp_path):

@@ -1,7 +1,7 @@
 """Issue 17, reproduce's folder: an interrupted or failed run, first or over a finished folder,
 leaves the folder as it was; a Ctrl-C while the files move in is held until the folder is
 complete (its arguments checked before any flight: tests/test_cli_files.py). The flights are the real ones, flown once per test
-session and handed out again (experiment.simulate memoised)."""
+session and handed out again (experiment.simulate and the comparison's compare.run memoised)."""
 
 import contextlib
 import io
@@ -28,9 +28,22 @@ def _memo(sc, **kwargs):
     return _FLOWN[key]
 
 
+_COMPARED = {}
+_real_compare = experiment.compare.run
+
+
+def _memo_compare(*args, **kwargs):
+    # The verdict with error bars: 200 flights per controller, flown once per seed.
+    key = repr((args, sorted(kwargs.items())))
+    if key not in _COMPARED:
+        _COMPARED[key] = _real_compare(*args, **kwargs)
+    return _COMPARED[key]
+
+
 @pytest.fixture
 def flights(monkeypatch):
     monkeypatch.setattr(experiment, "simulate", _memo)
+    monkeypatch.setattr(experiment.compare, "run", _memo_compare)
 
 
 def reproduce(out, seed=0):
@@ -48,6 +61,7 @@ def complete(tmp_path_factory):
     """Folders holding a complete reproduction, by seed (0 and 1), written once."""
     with pytest.MonkeyPatch.context() as mp:
         mp.setattr(experiment, "simulate", _memo)
+        mp.setattr(experiment.compare, "run", _memo_compare)
         folders = {seed: tmp_path_factory.mktemp(f"seed{seed}") / "out" for seed in (0, 1)}
         for seed, out in folders.items():
             assert reproduce(out, seed) == 0

@@ -1,7 +1,8 @@
 """The reproduction: the paper's simulation and experiment, both controllers on the same
-flights and noise, variants, and the sensitivity of the ARC-vs-PID ranking to the PID's
-altitude stiffness. ``reproduce(out)`` writes the figures and tables; ``quadarc reproduce``
-calls it.
+flights and noise, variants, the sensitivity of the ARC-vs-PID ranking to the PID's altitude
+stiffness, the noise study, and the verdict with error bars (quadarc.compare: every controller
+on the same uncertain flights). ``reproduce(out)`` writes the figures and tables; ``quadarc
+reproduce`` calls it.
 
 The seed and the output folder are checked before any flight. Everything is written into a
 hidden folder inside ``out`` and moved into ``out`` only when all of it is there, report.md
@@ -15,7 +16,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Callable
 
-from quadarc import catalog, noise_study, plotting
+from quadarc import catalog, compare, noise_study, plotting
 from quadarc._checks import noise_seed
 from quadarc._files import Staged, safe_stem, write_text
 from quadarc.outcome import describe, failed
@@ -121,6 +122,9 @@ def _reproduce(out: Path, progress: Progress | None, seed: int, logs: str, log_e
         progress(total, total, "the noise study")
     study = noise_study.run(seed)
     if progress:
+        progress(total, total, "the verdict with error bars")
+    verdicts = compare.run(compare.N_FLIGHTS, seed)
+    if progress:
         progress(total, total, "figures and tables")
 
     sim, ex, var, sens = res["sim"], res["exp"], {**res["untuned"], **res["variants"]}, res["sens"]
@@ -165,6 +169,7 @@ def _reproduce(out: Path, progress: Progress | None, seed: int, logs: str, log_e
              "Ranking against the PID's altitude stiffness (experiment)",
              pid_failed=[failed(r.metrics) for r in sens.values()]))
     w += noise_study.write(study, out)
+    w += compare.write(verdicts, out)
     stems: dict[str, str] = {}
     for group in res.values():
         for label, r in group.items():
@@ -188,10 +193,15 @@ def _reproduce(out: Path, progress: Progress | None, seed: int, logs: str, log_e
         + f"\n## Motion-capture noise and latency (seeds {study.seeds[0]}–{study.seeds[-1]})\n\n"
         + "Each cell: flights ok of those flown; drift and saturation over the ok flights.\n\n"
         + study.markdown()
+        + "\n## A verdict with error bars (compare.md, fig_compare_*.png)\n\n"
+        + compare.describe_method(verdicts) + verdicts.markdown()
     )
     lines = [f"  {describe(r.metrics):<24} {label}" for group in res.values() for label, r in group.items()]
     n_failed = sum(failed(r.metrics) for group in res.values() for r in group.values())
     rep.outcomes = f"outcomes ({n_failed} of {len(lines)} flights failed):\n" + "\n".join(lines)
+    flown = verdicts.n * len(verdicts.controllers)
+    rep.outcomes += (f"\nthe verdict with error bars: {len(verdicts.failures)} of {flown} flights failed"
+                     + (" (listed in its section)" if verdicts.failures else ""))
     rep.summary += "\n## Outcomes\n\n```\n" + rep.outcomes + "\n```\n"
     w.append(write_text(out / REPORT, "# quadarc reproduction\n\n" + rep.summary))
     return rep
