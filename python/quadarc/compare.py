@@ -457,7 +457,8 @@ def run(n: int = N_FLIGHTS, seed: int = 0, controllers: Sequence[str] | None = N
 
 
 def describe_method(cmp: Comparison) -> str:
-    """The run's flights and statistics in a paragraph (the report's and compare.md's header)."""
+    """The run's flights and statistics in a paragraph (the report's and compare.md's header;
+    no wall time, so that the same arguments write the same files)."""
     r = {k: tuple(float(f"{x:.4g}") for x in v) for k, v in cmp.ranges.items()}
     return (
         f"{cmp.n} flights per controller ({', '.join(_label(c) for c in cmp.controllers)}) of the paper's experiment, "
@@ -467,7 +468,7 @@ def describe_method(cmp: Comparison) -> str:
         "a fresh noise seed per flight; the same draws for every controller. Values over the usable flights "
         "(outcome ok, both events, finite); differences ARC − baseline over the flights where both are usable, "
         f"median with a 95 % percentile-bootstrap interval ({cmp.resamples} resamples); a failed flight loses its "
-        f"pair in the win fractions. Flights flown in {cmp.seconds:.1f} s.\n\n")
+        "pair in the win fractions.\n\n")
 
 
 def write(cmp: Comparison, out: Path) -> list[Path]:
