@@ -114,6 +114,15 @@ def test_depends_says_so_when_no_factor_changes_the_sign():
     assert all(s.below > 0 and s.above > 0 for s in splits)
 
 
+def test_the_verdict_refuses_bad_input_naming_it():
+    with pytest.raises(ValueError, match="differences"):
+        compare.verdict([1.0, np.nan], (0.0, 1.0), {})
+    with pytest.raises(ValueError, match="interval"):
+        compare.verdict([1.0, 2.0], (2.0, 1.0), {})
+    with pytest.raises(ValueError, match="mass"):
+        compare.verdict([1.0, 2.0], (1.0, 2.0), {"mass": [1.0]})
+
+
 def test_a_failed_flight_loses_its_pair_and_leaves_the_differences():
     arc = np.array([1.0, 2.0, np.nan, 4.0, np.nan])
     pid = np.array([2.0, 1.0, 3.0, np.nan, np.nan])

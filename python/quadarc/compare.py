@@ -123,7 +123,7 @@ CLAIMS: tuple[Claim, ...] = (
     Claim("lift_off_drop", "lift-off drop", "event0_max_drop", "cm", 100.0,
           "ARC's z drop at lift-off is smaller (< 10 cm on hardware)"),
     Claim("release_drift", "release drift", "event1_max_rise", "cm", 100.0,
-          "ARC's upward drift at the release is smaller (≈ 18 cm against ≈ 25 cm)"),
+          "ARC's upward drift at the release is smaller (≈ 18 cm against the PID's ≈ 25 cm on hardware)"),
     Claim("recovery", "recovery after the release", "event1_recovery_time", "s", 1.0,
           "ARC recovers relatively better: back within ±2 cm sooner"),
     Claim("x_overshoot", "x overshoot", "overshoot_x", "mm", 1000.0, "ARC has less x overshoot"),
@@ -252,6 +252,8 @@ def verdict(differences: Any, interval: tuple[float, float], factors: Mapping[st
     differences of opposite signs, the one with the largest gap between the two when several do,
     None when none does; and every factor's split."""
     d = np.asarray(differences, dtype=float)
+    if d.ndim != 1 or not np.all(np.isfinite(d)):
+        raise ValueError(f"differences must be a 1-D array of finite values, got shape {d.shape}")
     lo, hi = (real(interval[0], "interval[0]"), real(interval[1], "interval[1]"))
     if not (math.isfinite(lo) and math.isfinite(hi)) or lo > hi:
         raise ValueError(f"interval must be finite with low <= high, got {interval!r}")
@@ -363,7 +365,9 @@ class Comparison:
         return rows
 
     def markdown(self) -> str:
-        text = (markdown_table(self.head(), self.rows()) + "\n"
+        text = ("What the paper claims, each judged below (smaller is better):\n\n"
+                + "".join(f"- {c.title}: {c.paper}\n" for c in CLAIMS) + "\n")
+        text += (markdown_table(self.head(), self.rows()) + "\n"
                 + markdown_table(["controller", "flights", "ok", "failed (outcome: count)"], self.outcome_rows()))
         if self.failures:
             text += "\nFlights not ok: " + "; ".join(f"{_label(c)} flight {i}: {o} at {t:.2f} s"
