@@ -101,6 +101,7 @@ fn measurement(inp: &mut Input) -> Measurement {
             inp.value(-7.0, 7.0),
         ],
         body_rates: inp.values(-10.0, 10.0),
+        acceleration: [f64::NAN; 3],
     }
 }
 

@@ -181,6 +181,8 @@ impl ArcMeasurement {
             velocity: self.velocity,
             euler: self.euler,
             body_rates: self.body_rates,
+            // The C struct has no acceleration yet (ARC and the PID never read it).
+            acceleration: [f64::NAN; 3],
         }
     }
 }

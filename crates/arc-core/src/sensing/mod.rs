@@ -324,10 +324,11 @@ impl SensorSuite {
         self.attitude.step(gf, tilt, mocap_angles);
         let est = self.attitude.angles();
         let bias = self.attitude.bias();
+        let a_world = world_acceleration(est, fm, self.g);
         if let Some(tr) = &mut self.translational {
             // The acceleration over the period that ends now.
             if self.k > 0 {
-                tr.predict(world_acceleration(est, fm, self.g));
+                tr.predict(a_world);
             }
             if new_frame {
                 tr.correct(self.position);
@@ -346,7 +347,9 @@ impl SensorSuite {
             accel: fm,
         };
         // With the estimator, a frame counts once fused: one it rejects is not fresh.
-        let (position, velocity, frame_age) = match &self.translational {
+        // The acceleration handed on: with the estimator its bias-corrected world acceleration
+        // (v̇ = a − b), without it the accelerometer's, rotated to the world frame.
+        let (position, velocity, frame_age, acceleration) = match &self.translational {
             Some(tr) => (
                 tr.position(),
                 tr.velocity(),
@@ -354,8 +357,12 @@ impl SensorSuite {
                     u64::MAX => f64::INFINITY,
                     n => n as f64 * self.dt,
                 },
+                {
+                    let b = tr.bias();
+                    [a_world[0] - b[0], a_world[1] - b[1], a_world[2] - b[2]]
+                },
             ),
-            None => (self.position, self.velocity, frame_age),
+            None => (self.position, self.velocity, frame_age, a_world),
         };
         self.status.frame_age = frame_age;
         let fresh = frame_age <= self.cfg.max_frame_age;
@@ -364,6 +371,7 @@ impl SensorSuite {
             velocity: if fresh { velocity } else { [f64::NAN; 3] },
             euler: est,
             body_rates: [gf[0] - bias[0], gf[1] - bias[1], gf[2] - bias[2]],
+            acceleration,
         }
     }
 }

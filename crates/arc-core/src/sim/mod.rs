@@ -345,18 +345,17 @@ impl<C: Controller> Flight<C> {
             .fire_due(t, &self.state, tol, &mut self.plant, |_| metrics.event(t));
         let r = self.reference.sample();
         let v = [self.state[3], self.state[4], self.state[5]];
+        // The true acceleration as the mean over the last period (zero at rest on the floor).
+        let pv = self.prev_velocity;
+        let a = [
+            (v[0] - pv[0]) / self.dt,
+            (v[1] - pv[1]) / self.dt,
+            (v[2] - pv[2]) / self.dt,
+        ];
         let meas = match &mut self.sensors {
-            Some(s) => {
-                // The true acceleration as the mean over the last period (zero at rest on the floor).
-                let pv = self.prev_velocity;
-                let a = [
-                    (v[0] - pv[0]) / self.dt,
-                    (v[1] - pv[1]) / self.dt,
-                    (v[2] - pv[2]) / self.dt,
-                ];
-                s.measure(&self.state, a)
-            }
-            None => Measurement::from_state(&self.state),
+            Some(s) => s.measure(&self.state, a),
+            // Ideal sensing: the truth, the acceleration included.
+            None => Measurement::from_state(&self.state).with_acceleration(a),
         };
         self.prev_velocity = v;
         let w = self.controller.step(&meas, &r, self.dt);

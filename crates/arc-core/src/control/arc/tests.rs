@@ -160,6 +160,7 @@ fn fly_random_inputs(mut c: ArcController, mut seed: u64) -> usize {
             velocity: [rnd(100.0), rnd(100.0), rnd(100.0)],
             euler: [rnd(1.5), rnd(3.0), rnd(6.0)],
             body_rates: [rnd(200.0), rnd(200.0), rnd(200.0)],
+            ..Measurement::default()
         };
         let r = ReferenceSample {
             x: [rnd(5.0); 4],
@@ -290,6 +291,7 @@ fn alphas(c: &ArcController, tr: &Traj, t: f64) -> ([f64; 2], [f64; 2]) {
         velocity: [xx[1], yy[1], 0.0],
         euler: [yy[2], xx[2], 0.0],
         body_rates: [rates.x, rates.y, rates.z],
+        ..Measurement::default()
     };
     let r = ReferenceSample {
         x: xd,
@@ -445,6 +447,7 @@ fn desired_laws_are_the_formulas_of_the_derivation() {
         velocity: [0.0, 0.0, 0.3],
         euler: [0.0, 0.0, 0.2],
         body_rates: [0.0, 0.0, -0.4],
+        ..Measurement::default()
     };
     let r = ReferenceSample {
         x: [0.0; 4],
@@ -496,6 +499,7 @@ fn desired_regressor_does_not_see_the_measured_state() {
             velocity: [0.0, 0.0, vz],
             euler: [0.0, 0.0, 0.3],
             body_rates: [0.0, 0.0, r_rate],
+            ..Measurement::default()
         };
         c.step(&m, &r, 1e-3);
         [c.status().terms[0].model, c.status().terms[3].model]
@@ -652,6 +656,7 @@ fn fly_box_corners(mut c: ArcController) {
             velocity: [s(7) * e.velocity, s(8) * e.velocity, -s(7) * e.velocity],
             euler,
             body_rates: body_rates(euler[0], euler[1], rates.into()).into(),
+            ..Measurement::default()
         };
         assert!(m.euler_rates().iter().all(|r| r.abs() <= e.euler_rate));
         let d = |v: f64, a: f64| [0.0, -v, s(9) * a, -s(9) * e.jerk];
