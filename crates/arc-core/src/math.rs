@@ -79,6 +79,18 @@ pub fn atan2(y: f64, x: f64) -> f64 {
     libm::atan2(y, x)
 }
 
+/// acos(x) via libm (NaN outside [−1, 1]: clamp first).
+#[inline]
+pub fn acos(x: f64) -> f64 {
+    libm::acos(x)
+}
+
+/// asin(x) via libm (NaN outside [−1, 1]: clamp first).
+#[inline]
+pub fn asin(x: f64) -> f64 {
+    libm::asin(x)
+}
+
 /// Natural logarithm via libm.
 #[inline]
 pub fn ln(x: f64) -> f64 {

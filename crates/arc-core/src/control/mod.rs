@@ -10,6 +10,7 @@ pub mod mixer;
 pub mod outer;
 pub mod pid;
 pub mod projection;
+pub mod px4;
 pub mod supervisor;
 
 pub use crate::reference::ReferenceSample;
@@ -17,6 +18,7 @@ pub use arc::{ArcConfig, ArcController, ArcGains, ArcStatus, Regressor, REGRESSO
 pub use envelope::{Envelope, ENVELOPE, TERM_LIMIT};
 pub use outer::OuterPidGains;
 pub use pid::{PidConfig, PidController, PidGains};
+pub use px4::{HteParams, Px4Config, Px4Controller, Px4Gains, Px4Status};
 
 /// Status flags, as bits, so that they cross a C ABI unchanged: one table of constant, bit,
 /// public name (Python's `status["flags"]`) and doc line; `flags::ALL` lists them.
