@@ -18,7 +18,7 @@ use criterion::{criterion_group, criterion_main, Criterion};
 fn arc_of(f: &Flight<AnyController>) -> ArcController {
     match f.controller() {
         AnyController::Arc(c) => *c,
-        AnyController::Pid(_) => unreachable!("the fixtures fly ARC"),
+        AnyController::Pid(_) | AnyController::Px4(_) => unreachable!("the fixtures fly ARC"),
     }
 }
 

@@ -43,7 +43,7 @@ fn icount_measured(work: &mut dyn FnMut()) {
 fn controller_of(f: &Flight<AnyController>) -> Option<ArcController> {
     match f.controller() {
         AnyController::Arc(c) => Some(*c),
-        AnyController::Pid(_) => None,
+        AnyController::Pid(_) | AnyController::Px4(_) => None,
     }
 }
 

@@ -11,7 +11,7 @@ pub mod metrics;
 pub mod outcome;
 
 use crate::airframe::Commands;
-use crate::control::{ArcController, PidController, ReferenceSample};
+use crate::control::{ArcController, PidController, Px4Controller, ReferenceSample};
 use crate::error::{positive, Error};
 use crate::measurement::Measurement;
 use crate::plant::actuator::RotorLag;
@@ -51,7 +51,16 @@ pub struct ControllerSnapshot {
     pub flags: u32,
     /// Whether `theta_hat` is meaningful.
     pub adapts: bool,
+    /// The hover-thrust estimator (the PX4 baseline; NaN for the others): [estimate, variance,
+    /// test ratio, valid (1 or 0)].
+    pub hover_thrust: [f64; 4],
+    /// What the estimator did ([`crate::control::px4::hover_thrust::HteState`] as its code;
+    /// 255 for controllers without one).
+    pub hte_state: u8,
 }
+
+/// The hover-thrust fields of a controller without the estimator.
+const NO_HTE: ([f64; 4], u8) = ([f64::NAN; 4], 255);
 
 impl Controller for ArcController {
     fn step(&mut self, m: &Measurement, r: &ReferenceSample, dt: f64) -> Commands {
@@ -70,6 +79,8 @@ impl Controller for ArcController {
             u: s.u,
             flags: s.flags,
             adapts: true,
+            hover_thrust: NO_HTE.0,
+            hte_state: NO_HTE.1,
         }
     }
     /// The projection bounds.
@@ -95,6 +106,8 @@ impl Controller for PidController {
             u: s.u,
             flags: s.flags,
             adapts: false,
+            hover_thrust: NO_HTE.0,
+            hte_state: NO_HTE.1,
         }
     }
     /// The PID has no box of its own: the one the paper gives ARC around the same nominal Θ
@@ -104,7 +117,42 @@ impl Controller for PidController {
     }
 }
 
-/// Either controller, so that a scenario swaps them by name.
+impl Controller for Px4Controller {
+    fn step(&mut self, m: &Measurement, r: &ReferenceSample, dt: f64) -> Commands {
+        Px4Controller::step(self, m, r, dt)
+    }
+    fn reset(&mut self) {
+        Px4Controller::reset(self)
+    }
+    fn snapshot(&self) -> ControllerSnapshot {
+        let s = self.status();
+        let h = &s.hte;
+        ControllerSnapshot {
+            theta_hat: [f64::NAN; 4],
+            errors: s.errors,
+            desired_tilt: s.desired_tilt,
+            u: s.u,
+            flags: s.flags,
+            adapts: false,
+            hover_thrust: [
+                h.hover_thrust,
+                h.variance,
+                h.test_ratio,
+                if h.valid { 1.0 } else { 0.0 },
+            ],
+            hte_state: h.state as u8,
+        }
+    }
+    /// As for the PID: the paper's box around the model's Θ (θ1 = g/(4·mpc_thr_hover)).
+    fn theta_box(&self) -> Option<ThetaBox> {
+        let c = self.config();
+        let [_, t2, t3, t4] = c.theta_nominal;
+        let t1 = c.g / (4.0 * c.hover_thrust);
+        Some(crate::vehicle::paper_box(&[t1, t2, t3, t4]))
+    }
+}
+
+/// Any of the controllers, so that a scenario swaps them by name.
 // No heap in the core, so no Box; the size difference costs only stack.
 #[allow(clippy::large_enum_variant)]
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -113,6 +161,8 @@ pub enum AnyController {
     Arc(ArcController),
     /// The cascaded PID baseline.
     Pid(PidController),
+    /// The PX4-structured baseline.
+    Px4(Px4Controller),
 }
 
 impl Controller for AnyController {
@@ -120,24 +170,28 @@ impl Controller for AnyController {
         match self {
             AnyController::Arc(c) => c.step(m, r, dt),
             AnyController::Pid(c) => c.step(m, r, dt),
+            AnyController::Px4(c) => c.step(m, r, dt),
         }
     }
     fn reset(&mut self) {
         match self {
             AnyController::Arc(c) => c.reset(),
             AnyController::Pid(c) => c.reset(),
+            AnyController::Px4(c) => c.reset(),
         }
     }
     fn snapshot(&self) -> ControllerSnapshot {
         match self {
             AnyController::Arc(c) => Controller::snapshot(c),
             AnyController::Pid(c) => Controller::snapshot(c),
+            AnyController::Px4(c) => Controller::snapshot(c),
         }
     }
     fn theta_box(&self) -> Option<ThetaBox> {
         match self {
             AnyController::Arc(c) => Controller::theta_box(c),
             AnyController::Pid(c) => Controller::theta_box(c),
+            AnyController::Px4(c) => Controller::theta_box(c),
         }
     }
 }
