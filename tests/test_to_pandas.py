@@ -52,7 +52,12 @@ def test_every_logged_array_is_in_the_frame(flight):
     np.testing.assert_array_equal(df["flags"].to_numpy(), log["flags"])
     for key in ("cable_tension", "swing_angle"):
         np.testing.assert_array_equal(df[key].to_numpy(), log[key])
-    covered = set(by_name) | {"t", "reference", "payload_mass", "flags", "cable_tension", "swing_angle"}
+    hte = df[["hover_thrust", "hover_thrust_var", "hover_thrust_test_ratio"]].to_numpy()
+    np.testing.assert_array_equal(hte, log["hover_thrust"][:, :3])
+    np.testing.assert_array_equal(df["hover_thrust_valid"].to_numpy(), log["hover_thrust"][:, 3] == 1.0)
+    np.testing.assert_array_equal(df["hte_state"].to_numpy(), log["hte_state"])
+    covered = set(by_name) | {"t", "reference", "payload_mass", "flags", "cable_tension", "swing_angle",
+                              "hover_thrust", "hte_state"}
     assert covered == set(log), f"log arrays without columns: {set(log) - covered}"
     assert np.isnan(df["meas_x"]).any(), "the dropout's stale positions are NaN in the frame"
 

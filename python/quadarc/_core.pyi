@@ -11,9 +11,11 @@ OUTCOMES: tuple[str, ...]
 MAX_THREADS: int
 MAX_SUBSTEPS: int
 FLAG_BITS: dict[str, int]
+HTE_STATES: tuple[str, ...]
 __all__ = [
     "ArcController",
     "PidController",
+    "Px4Controller",
     "ParameterError",
     "Payload",
     "Plant",
@@ -24,6 +26,7 @@ __all__ = [
     "MAX_THREADS",
     "MAX_SUBSTEPS",
     "FLAG_BITS",
+    "HTE_STATES",
     "outcome_limits",
     "TranslationalEstimator",
     "estimator_defaults",
@@ -34,6 +37,7 @@ __all__ = [
     "hover_command",
     "outer_triple_pole",
     "pid_defaults",
+    "px4_defaults",
     "rotor_lag_defaults",
     "sensing_defaults",
     "sweep",
@@ -167,8 +171,21 @@ class PidController:
     @property
     def status(self) -> dict[str, object]: ...
 
+@final
+class Px4Controller:
+    def __new__(cls, vehicle: Vehicle | None = None, **params: object) -> Px4Controller: ...
+    def step(self, state: ArrayLike, reference: ArrayLike, dt: float, acceleration: ArrayLike | None = None) -> _F64Array: ...
+    def reset(self) -> None: ...
+    @property
+    def config(self) -> dict[str, object]: ...
+    @property
+    def hover_thrust(self) -> float: ...
+    @property
+    def status(self) -> dict[str, object]: ...
+
 def arc_defaults(vehicle: Vehicle | None = None) -> dict[str, object]: ...
 def pid_defaults(vehicle: Vehicle | None = None) -> dict[str, object]: ...
+def px4_defaults(vehicle: Vehicle | None = None) -> dict[str, object]: ...
 def outer_triple_pole(pole: float, vehicle: Vehicle | None = None) -> dict[str, float]: ...
 def sensing_defaults() -> dict[str, object]: ...
 def rotor_lag_defaults() -> dict[str, object]: ...

@@ -45,6 +45,8 @@ LOG_FIELDS = {
     "load_position": "position of the load on the cable (3,) [x, y, z] (m; NaN without one)",
     "cable_tension": "the cable's tension (N; NaN without a load on a cable)",
     "swing_angle": "angle of the cable from straight down (rad; NaN without a load on a cable)",
+    "hover_thrust": "the PX4 baseline's hover-thrust estimator (4,) [estimate, variance, test ratio, valid 1/0]; NaN for ARC and the PID",
+    "hte_state": "what that estimator did, a code into quadarc._core.HTE_STATES (255 for ARC and the PID)",
 }
 
 
@@ -120,8 +122,10 @@ class FlightResult:
         design model's Θ (not the pitch angle) and the truth ``theta_true1`` …, the virtual
         inputs, the errors, the desired tilt, the payload mass, the load on the cable
         (``load_x``, ``load_y``, ``load_z``, ``cable_tension``, ``swing_angle``; NaN without
-        one), the raw ``flags`` and one boolean
-        column per flag (``flag_input_rejected`` …, from ``quadarc._core.FLAG_BITS``)."""
+        one), the PX4 baseline's hover-thrust estimator (``hover_thrust``, ``hover_thrust_var``,
+        ``hover_thrust_test_ratio``, ``hover_thrust_valid``, ``hte_state``; NaN, False and 255
+        for ARC and the PID), the raw ``flags`` and one boolean column per flag
+        (``flag_input_rejected`` …, from ``quadarc._core.FLAG_BITS``)."""
         try:
             import pandas as pd
         except ImportError as e:  # pragma: no cover - depends on the environment
@@ -159,6 +163,13 @@ class FlightResult:
         for k in ("cable_tension", "swing_angle"):
             if k in log:
                 cols[k] = log[k]
+        if "hover_thrust" in log:
+            hte = log["hover_thrust"]
+            for i, n in enumerate(("hover_thrust", "hover_thrust_var", "hover_thrust_test_ratio")):
+                cols[n] = hte[:, i]
+            cols["hover_thrust_valid"] = hte[:, 3] == 1.0
+        if "hte_state" in log:
+            cols["hte_state"] = log["hte_state"]
         flags = log["flags"]
         cols["flags"] = flags
         for name, bit in _core.FLAG_BITS.items():

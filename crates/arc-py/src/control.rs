@@ -143,7 +143,7 @@ pub fn put_slot(d: &Bound<'_, PyDict>, key: &str, slot: &[f64]) -> PyResult<()> 
 }
 
 /// The (name, value) pairs of a controller's overrides, every name a string among `allowed`.
-fn checked_params<'py>(
+pub(crate) fn checked_params<'py>(
     overrides: Option<&Bound<'py, PyDict>>,
     allowed: &[&str],
     kind: &str,
@@ -220,15 +220,26 @@ pub fn pid_config(
     Ok(cfg)
 }
 
-/// The PID configuration as a dict.
-pub fn pid_config_dict<'py>(py: Python<'py>, cfg: &PidConfig) -> PyResult<Bound<'py, PyDict>> {
+/// A dict of every name in `names` that `slot` finds in `cfg`, as [`put_slot`] writes it.
+pub(crate) fn slots_dict<'py, C: Copy>(
+    py: Python<'py>,
+    cfg: &C,
+    names: &[&'static str],
+    slot: for<'a> fn(&'a mut C, &str) -> Option<&'a mut [f64]>,
+) -> PyResult<Bound<'py, PyDict>> {
     let d = PyDict::new(py);
     let mut c = *cfg;
-    for k in pid_params() {
-        if let Some(v) = pid_slot(&mut c, k) {
+    for k in names {
+        if let Some(v) = slot(&mut c, k) {
             put_slot(&d, k, v)?;
         }
     }
+    Ok(d)
+}
+
+/// The PID configuration as a dict.
+pub fn pid_config_dict<'py>(py: Python<'py>, cfg: &PidConfig) -> PyResult<Bound<'py, PyDict>> {
+    let d = slots_dict(py, cfg, &pid_params(), pid_slot)?;
     d.set_item("land_detector", cfg.safety.land_detector)?;
     Ok(d)
 }
@@ -422,12 +433,13 @@ impl PyPidController {
     fn status<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
         let s = self.inner.status();
         let d = PyDict::new(py);
-        d.set_item("errors", s.errors.to_vec())?;
-        d.set_item("desired_tilt", s.desired_tilt.to_vec())?;
-        d.set_item("u", s.u.to_vec())?;
-        d.set_item("u_applied", s.u_applied.to_vec())?;
-        d.set_item("w", s.w.to_vec())?;
-        d.set_item("flags", flag_names(s.flags))?;
+        put_law_status(
+            &d,
+            &s.errors,
+            &s.desired_tilt,
+            [&s.u, &s.u_applied, &s.w],
+            s.flags,
+        )?;
         Ok(d)
     }
 
@@ -435,6 +447,23 @@ impl PyPidController {
         let [t1, t2, t3, t4] = self.inner.config().theta_nominal;
         format!("PidController(theta_nominal=[{t1}, {t2}, {t3}, {t4}])")
     }
+}
+
+/// The entries a baseline's status shares: errors, desired tilt, u asked for and realised, w
+/// (`uuw`, in that order) and the flags by name.
+pub(crate) fn put_law_status(
+    d: &Bound<'_, PyDict>,
+    errors: &[f64],
+    desired_tilt: &[f64],
+    uuw: [&[f64; 4]; 3],
+    flags: u32,
+) -> PyResult<()> {
+    d.set_item("errors", errors.to_vec())?;
+    d.set_item("desired_tilt", desired_tilt.to_vec())?;
+    for (k, v) in ["u", "u_applied", "w"].into_iter().zip(uuw) {
+        d.set_item(k, v.to_vec())?;
+    }
+    d.set_item("flags", flag_names(flags))
 }
 
 /// The public names of the flags set in `bits`, in the core's table order.

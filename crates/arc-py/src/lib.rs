@@ -12,6 +12,7 @@ mod errors;
 mod estimator;
 mod flight;
 mod plant;
+mod px4;
 mod sweep;
 mod vehicle;
 
@@ -27,10 +28,12 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<plant::PyPlant>()?;
     m.add_class::<control::PyArcController>()?;
     m.add_class::<control::PyPidController>()?;
+    m.add_class::<px4::PyPx4Controller>()?;
     m.add_class::<estimator::PyTranslationalEstimator>()?;
     m.add_function(wrap_pyfunction!(estimator::estimator_defaults, m)?)?;
     m.add_function(wrap_pyfunction!(control::arc_defaults, m)?)?;
     m.add_function(wrap_pyfunction!(control::pid_defaults, m)?)?;
+    m.add_function(wrap_pyfunction!(px4::px4_defaults, m)?)?;
     m.add_function(wrap_pyfunction!(design::outer_triple_pole, m)?)?;
     m.add_function(wrap_pyfunction!(flight::fly, m)?)?;
     m.add_function(wrap_pyfunction!(flight::check_spec, m)?)?;
@@ -55,5 +58,9 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
         flags.set_item(f.name, f.bit)?;
     }
     m.add("FLAG_BITS", flags)?;
+    // The hover-thrust estimator's states by code: what the logs' `hte_state` means.
+    let states =
+        pyo3::types::PyTuple::new(py, arc_core::control::px4::hover_thrust::HteState::NAMES)?;
+    m.add("HTE_STATES", states)?;
     Ok(())
 }

@@ -32,6 +32,8 @@ pub struct Log {
     load_position: Vec<[f64; 3]>,
     cable_tension: Vec<f64>,
     swing_angle: Vec<f64>,
+    hover_thrust: Vec<[f64; 4]>,
+    hte_state: Vec<u8>,
 }
 
 /// A number of kB (or bytes, `unit` = 1) after `key` in a /proc-style text.
@@ -71,7 +73,7 @@ pub fn allocatable_bytes() -> Option<usize> {
 
 /// Bytes one logged sample takes (every column of [`Log`]).
 pub const LOG_SAMPLE_BYTES: usize =
-    8 * (1 + 12 + 16 + 4 + 4 + 4 + 4 + 8 + 2 + 4 + 1 + 12 + 4 + 3 + 1 + 1) + 4;
+    8 * (1 + 12 + 16 + 4 + 4 + 4 + 4 + 8 + 2 + 4 + 1 + 12 + 4 + 3 + 1 + 1 + 4) + 4 + 1;
 
 /// Samples a log of every `every`-th of `capacity` periods holds, and their bytes (None when
 /// the count overflows).
@@ -129,6 +131,8 @@ impl Log {
             load_position: Vec::with_capacity(n),
             cable_tension: Vec::with_capacity(n),
             swing_angle: Vec::with_capacity(n),
+            hover_thrust: Vec::with_capacity(n),
+            hte_state: Vec::with_capacity(n),
             ..Self::default()
         }
     }
@@ -163,6 +167,8 @@ impl Observer for Log {
         self.load_position.push(s.load.position);
         self.cable_tension.push(s.load.tension);
         self.swing_angle.push(s.load.swing);
+        self.hover_thrust.push(s.controller.hover_thrust);
+        self.hte_state.push(s.controller.hte_state);
     }
 }
 
@@ -205,6 +211,8 @@ impl Log {
             "swing_angle",
             Array1::from(self.swing_angle).into_pyarray(py),
         )?;
+        d.set_item("hover_thrust", cols(self.hover_thrust)?.into_pyarray(py))?;
+        d.set_item("hte_state", Array1::from(self.hte_state).into_pyarray(py))?;
         Ok(d)
     }
 }

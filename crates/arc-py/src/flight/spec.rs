@@ -5,7 +5,7 @@ use pyo3::exceptions::PyTypeError;
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyDictMethods, PyList};
 
-use arc_core::control::{ArcController, PidController};
+use arc_core::control::{ArcController, PidController, Px4Controller};
 use arc_core::plant::actuator::{RotorLag, RotorLagConfig};
 use arc_core::plant::wind::Wind;
 use arc_core::reference::{Profile, ReferenceGenerator};
@@ -23,6 +23,7 @@ use crate::arrays::{integer, real, string, vector};
 use crate::control::{arc_config, pid_config, set_slot, table_names};
 use crate::dict::{defaults_dict, dict, optional_dict, read_table, req, unknown_keys};
 use crate::errors::{param, param_at, within, ParameterError};
+use crate::px4::px4_config;
 use crate::vehicle::PyVehicle;
 
 const SPEC_KEYS: [&str; 18] = [
@@ -147,9 +148,13 @@ pub fn parse_spec(spec: &Bound<'_, PyDict>) -> PyResult<FlightSpec> {
             PidController::new(pid_config(&model, params.as_ref()).map_err(in_params)?)
                 .map_err(|e| in_params(param(e)))?,
         ),
+        "px4" => AnyController::Px4(
+            Px4Controller::new(px4_config(&model, params.as_ref()).map_err(in_params)?)
+                .map_err(|e| in_params(param(e)))?,
+        ),
         other => {
             return Err(ParameterError::new_err(format!(
-                "unknown controller '{other}'; expected 'arc' or 'pid'"
+                "unknown controller '{other}'; expected one of 'arc', 'pid', 'px4'"
             )))
         }
     };
