@@ -11,6 +11,7 @@ from typing import Any, Callable
 from quadarc._checks import real, vector
 from quadarc._tuned import tuned_gains
 from quadarc.scenario import (
+    CONTROLLERS,
     At,
     AttachCable,
     AttachPayload,
@@ -108,8 +109,8 @@ def paper_experiment(
     the floor where it lies, lifted off when the tension exceeds its weight, swinging after;
     the release cuts the wire (docs/derivation.md §3.1).
     """
-    if controller not in ("arc", "pid"):
-        raise ValueError(f"controller must be 'arc' or 'pid', got {controller!r}")
+    if controller not in CONTROLLERS:
+        raise ValueError(f"controller must be one of {CONTROLLERS}, got {controller!r}")
     numbers = {"payload": payload, "wire_length": wire_length, "floor_depth": floor_depth, "climb": climb,
                "x_move": x_move, "ramp_rate": ramp_rate, "t_climb": t_climb, "t_out": t_out, "t_back": t_back,
                "t_land": t_land, "duration": duration}
@@ -123,7 +124,8 @@ def paper_experiment(
     carried_at = (ax, ay, az - float(wire_length))
     release_x = x_move / 2.0 if release_x is None else real(release_x, "release_x")
     ctrl: dict[str, Any] = {}
-    if tuned:
+    # The PX4 baseline has no tuning of its own yet: PX4's defaults.
+    if tuned and controller in tuned_gains():
         ctrl.update(tuned_gains()[controller]["params"])
     ctrl.update(params)
     if not isinstance(cable, bool):

@@ -4,7 +4,8 @@
     quadarc run SCENARIO [options]    fly one scenario (built-in name or TOML file)
     quadarc run --replay RUN          fly a saved run again and check its bits
     quadarc tune [--out FILE]         re-run the fair tuning of both controllers
-    quadarc faults [--out FILE]       faults and disturbances, both controllers, one table
+    quadarc faults [--out FILE] [--controllers arc,pid,px4]
+                                      faults and disturbances, each controller, one table
     quadarc compare [options]         every controller on the same uncertain flights: a verdict
                                       per claim with bootstrap intervals
     quadarc list                      the built-in scenarios
@@ -27,7 +28,7 @@ from quadarc.outcome import describe, failed
 from quadarc._json import to_json
 from quadarc.report import COLUMNS, EXPERIMENT_COLUMNS, to_markdown, write_tables
 from quadarc.result import FlightResult
-from quadarc.scenario import Scenario
+from quadarc.scenario import CONTROLLERS, Scenario
 from quadarc.scenario_file import load_scenario
 from quadarc.simulate import simulate
 
@@ -172,7 +173,12 @@ def cmd_faults(args: argparse.Namespace) -> int:
         raise ValueError(f"--out must name a file, got {args.out!r}")
     check_writable(out.parent)
     t0 = time.perf_counter()
-    table, _ = faults.fault_table(seed=seed, progress=lambda i, n, label: _progress(i, n, label, t0))
+    controllers = tuple(c.strip() for c in args.controllers.split(",") if c.strip())
+    for c in controllers:
+        if c not in CONTROLLERS:
+            raise ValueError(f"--controllers: unknown controller {c!r}; expected some of {', '.join(CONTROLLERS)}")
+    table, _ = faults.fault_table(seed=seed, progress=lambda i, n, label: _progress(i, n, label, t0),
+                                  controllers=controllers)
     text = (
         "# Faults and disturbances: which controller survives, with what tracking error\n\n"
         "Written by `quadarc faults --out docs/faults.md` (seed %d); the flights are defined in\n"
@@ -247,7 +253,7 @@ def build_parser() -> argparse.ArgumentParser:
     what = run.add_mutually_exclusive_group(required=True)
     what.add_argument("scenario", metavar="SCENARIO", nargs="?", help="a built-in scenario name or a .toml file")
     what.add_argument("--replay", metavar="RUN", help="fly a saved run (.npz) again and check that it gives the same bits")
-    run.add_argument("--controller", choices=("arc", "pid"), help="fly this controller instead")
+    run.add_argument("--controller", choices=CONTROLLERS, help="fly this controller instead")
     run.add_argument("--payload", type=float, help="payload mass in kg (built-in scenarios)")
     run.add_argument("--seed", type=int, help="sensor-noise seed")
     run.add_argument("--out", default="out", help="output directory (default: out)")
@@ -258,6 +264,8 @@ def build_parser() -> argparse.ArgumentParser:
     fl = sub.add_parser("faults", help="fly every fault and disturbance with both controllers; write the table")
     fl.add_argument("--out", default="out/faults.md", help="where to write the table (default: out/faults.md)")
     fl.add_argument("--seed", type=int, default=0, help="noise seed (default: 0)")
+    fl.add_argument("--controllers", default="arc,pid",
+                    help=f"comma-separated controllers to fly, of {', '.join(CONTROLLERS)} (default: arc,pid)")
     fl.set_defaults(func=cmd_faults)
     from quadarc.compare import N_FLIGHTS, RESAMPLES
 

@@ -1,7 +1,9 @@
-"""Faults and disturbances, each flown by ARC and by the PID on the same flight.
+"""Faults and disturbances, each flown by ARC and by the PID (and the PX4 baseline on request)
+on the same flight.
 
 The base flight: climb to 1 m at 1 s, +1 m in x on a 0.2 m/s ramp at 8 s, back at 18 s, land
-at 28 s, 40 s in all, QBall2-like sensing, both controllers with their fairly tuned gains. Each
+at 28 s, 40 s in all, QBall2-like sensing, ARC and the PID with their fairly tuned gains (the
+PX4 baseline, not tuned yet, with PX4's defaults). Each
 fault changes one thing (``FAULTS``). ``fault_table()`` flies them all and says which survive
 (outcome ``ok``, tilt below 0.5 rad throughout, ending within 0.1 m of the final setpoint) and with
 what tracking error; ``quadarc faults`` writes that table (docs/faults.md is its output).
@@ -9,7 +11,7 @@ what tracking error; ``quadarc faults`` writes that table (docs/faults.md is its
 
 from __future__ import annotations
 
-from typing import Any, Callable
+from typing import Any, Callable, Sequence
 
 from quadarc._tuned import tuned_gains
 from quadarc.outcome import describe
@@ -34,7 +36,7 @@ def base_flight(controller: str = "arc", seed: int = 0, **changes: Any) -> Scena
         z=Channel(0.0, (Step(1.0, 1.0), Step(28.0, 0.0))),
         x=Channel(0.0, (Ramp(8.0, 1.0, 0.2), Ramp(18.0, 0.0, 0.2))),
         controller=controller,
-        controller_params=dict(tuned_gains()[controller]["params"]),
+        controller_params=dict(tuned_gains()[controller]["params"]) if controller in tuned_gains() else {},
         sensing={},
         seed=seed,
     )
@@ -82,14 +84,16 @@ def survived(r: FlightResult) -> bool:
     return m["outcome"] == "ok" and m["max_tilt"] < MAX_TILT and close
 
 
-def fault_table(seed: int = 0, progress: Callable[[int, int, str], None] | None = None) -> tuple[str, dict[str, FlightResult]]:
-    """Fly every fault with both controllers; the Markdown table and the results."""
+def fault_table(seed: int = 0, progress: Callable[[int, int, str], None] | None = None,
+                controllers: Sequence[str] = ("arc", "pid")) -> tuple[str, dict[str, FlightResult]]:
+    """Fly every fault with each of ``controllers``; the Markdown table and the results."""
     rows, results = [], {}
-    n = 2 * len(FAULTS)
+    k = len(controllers)
+    n = k * len(FAULTS)
     for i, (name, (desc, _)) in enumerate(FAULTS.items()):
-        for j, c in enumerate(("arc", "pid")):
+        for j, c in enumerate(controllers):
             if progress:
-                progress(2 * i + j, n, f"{name} {c}")
+                progress(k * i + j, n, f"{name} {c}")
             r = simulate(fault_flight(name, c, seed), record_every=10, warn=False)
             results[f"{name}-{c}"] = r
             m = r.metrics

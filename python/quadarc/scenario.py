@@ -241,7 +241,7 @@ class Event:
                 "not_before": real(self.not_before, f"{where}.not_before")}
 
 
-CONTROLLERS = ("arc", "pid")
+CONTROLLERS = ("arc", "pid", "px4")
 
 
 @dataclass(frozen=True)

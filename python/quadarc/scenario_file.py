@@ -13,7 +13,7 @@ or describe one from scratch (every key optional; these are the defaults of quad
     duration = 20.0
     dt = 0.001
     substeps = 1
-    controller = "arc"                 # or "pid"
+    controller = "arc"                 # or "pid", "px4"
     seed = 0
     filter_bandwidth = 4.0
     initial_state = [0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0]

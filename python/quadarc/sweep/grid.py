@@ -41,8 +41,9 @@ class Grid:
         self.param_keys: list[str] = []
         self.field_keys: list[str] = []
         self.passthrough: list[str] = []  # to an opaque builder's **kwargs, checked when built
-        self.known = {"arc": set(_core.arc_defaults()), "pid": set(_core.pid_defaults())}
-        all_params = self.known["arc"] | self.known["pid"]
+        self.known = {"arc": set(_core.arc_defaults()), "pid": set(_core.pid_defaults()),
+                      "px4": set(_core.px4_defaults())}
+        all_params = set().union(*self.known.values())
         fields = _scenario_fields() - {"controller_params"}
         named, var_kw = _builder_params(base) if isinstance(base, str) else (set(), False)
         for k in keys:
