@@ -372,3 +372,18 @@ def test_fault_rows_fly_with_px4():
     # payload goes taut (docs/derivation.md §18).
     assert outcomes == {f"{k}-px4": ("crashed" if k == "heavy-lift" else "ok") for k in faults.FAULTS}
     assert "| PX4 |" in table
+
+
+def test_a_ulog_of_the_px4_baseline_has_its_hover_thrust_estimate(tmp_path):
+    pyulog = pytest.importorskip("pyulog")
+    r = quadarc.simulate(quadarc.scenarios.get("paper-experiment", controller="px4"), record_every=10, warn=False)
+    u = pyulog.ULog(str(r.to_ulog(tmp_path / "px4.ulg")))
+    d = u.get_dataset("hover_thrust_estimate").data
+    h = r.hover_thrust
+    np.testing.assert_array_equal(d["hover_thrust"], h[:, 0].astype(np.float32))
+    np.testing.assert_array_equal(d["hover_thrust_var"], h[:, 1].astype(np.float32))
+    np.testing.assert_array_equal(d["valid"], h[:, 3] == 1.0)
+    # ARC's flights have none.
+    arc = quadarc.simulate(quadarc.Scenario(duration=1.0), warn=False)
+    names = {x.name for x in pyulog.ULog(str(arc.to_ulog(tmp_path / "arc.ulg"))).data_list}
+    assert "hover_thrust_estimate" not in names

@@ -6,7 +6,8 @@ them: ``vehicle_local_position`` (x, y, z, vx, vy, vz in NED), ``vehicle_attitud
 quaternion q = [w, x, y, z] from the FRD body frame to NED), ``vehicle_angular_velocity`` (body
 rates in FRD), ``vehicle_local_position_setpoint`` (the filtered reference in NED: position,
 velocity, acceleration, yaw) and ``actuator_motors`` (the rotor commands w in ``control[0..3]``,
-the rest NaN as PX4 leaves unused motors). quadarc's world is z up with the body's z up; the
+the rest NaN as PX4 leaves unused motors); for the PX4 baseline also ``hover_thrust_estimate``
+(hover_thrust, hover_thrust_var, accel_innov_test_ratio, valid). quadarc's world is z up with the body's z up; the
 world is read as x north, y west, so NED = (x, −y, −z) and FRD = (x, −y, −z) in the body, and
 the attitude is D·R·D with D = diag(1, −1, −1).
 
@@ -112,7 +113,20 @@ def px4_topics(log: Mapping[str, np.ndarray]) -> list[tuple[str, list[Field], di
          {"x": ref[:, 0, 0], "y": -ref[:, 1, 0], "z": -ref[:, 2, 0], "yaw": -ref[:, 3, 0], "vx": ref[:, 0, 1],
           "vy": -ref[:, 1, 1], "vz": -ref[:, 2, 1], "acceleration": ned(ref[:, 0:3, 2])}),
         ("actuator_motors", [("float", "control", 12)], {"control": motors}),
-    ]
+    ] + _hover_thrust_topic(log)
+
+
+def _hover_thrust_topic(log: Mapping[str, np.ndarray]) -> list[tuple[str, list[Field], dict[str, np.ndarray]]]:
+    """PX4's ``hover_thrust_estimate`` (the fields quadarc has) for a flight of the PX4 baseline:
+    one whose log holds a hover-thrust estimate at all (ARC's and the PID's are NaN)."""
+    h = log.get("hover_thrust")
+    if h is None or not np.isfinite(h[:, 0]).any():
+        return []
+    return [("hover_thrust_estimate",
+             [("float", "hover_thrust", 1), ("float", "hover_thrust_var", 1), ("float", "accel_innov_test_ratio", 1),
+              ("bool", "valid", 1)],
+             {"hover_thrust": h[:, 0], "hover_thrust_var": h[:, 1], "accel_innov_test_ratio": h[:, 2],
+              "valid": h[:, 3] == 1.0})]
 
 
 def _own_topics(log: Mapping[str, np.ndarray]) -> list[tuple[str, list[Field], dict[str, np.ndarray]]]:
