@@ -88,7 +88,7 @@ class ReferenceHte:
         self.res_lpf = self.ratio_lpf = 0.0
 
     def fuse(self, a, T, tau):
-        self.P += self.q * tau**2
+        self.P = min(self.P + self.q * tau**2, 1.0)
         H = -G * T / self.h**2
         S = max(H * self.P * H + self.R, self.R)
         nu = a - (G * T / self.h - G)

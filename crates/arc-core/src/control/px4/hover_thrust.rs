@@ -3,7 +3,7 @@
 //! thrust), a random walk.
 //!
 //! ```text
-//! predict   P ← P + Q·τ²                      Q = σ_h² (HTE_HT_NOISE²), τ the fusion period
+//! predict   P ← min(P + Q·τ², 1)              Q = σ_h² (HTE_HT_NOISE²), τ the fusion period
 //! model     a_z = g·T/T_h − g                 T the allocated thrust's vertical component
 //! Jacobian  H = −g·T/T_h²
 //! innov.    ν = a_z − (g·T/T_h − g),  S = max(H P H + s²R, s²R)
@@ -158,7 +158,8 @@ impl HoverThrustEstimator {
             lo,
             hi,
             hover: clamp(initial, lo, hi),
-            var: tuning.ht_err_init * tuning.ht_err_init,
+            // Within the bounds P keeps after each fusion (a tiny σ would square to 0).
+            var: clamp(tuning.ht_err_init * tuning.ht_err_init, 1e-10, 1.0),
             acc_var: ACC_VAR_INIT,
             residual_lpf: 0.0,
             ratio_lpf: 0.0,
@@ -274,10 +275,14 @@ impl HoverThrustEstimator {
         true
     }
 
-    /// P ← P + Q·τ².
+    /// P ← P + Q·τ², at most 1: PX4 bounds P to [1e-10, 1] after each fusion; here after the
+    /// prediction too, so that a long run of rejections cannot grow it without bound.
     fn predict(&mut self, tau: f64) {
         let q = self.tuning.ht_noise * self.tuning.ht_noise;
-        self.var += q * tau * tau;
+        let next = self.var + q * tau * tau;
+        if next.is_finite() {
+            self.var = min(next, 1.0);
+        }
     }
 
     /// One measurement: mean vertical acceleration `acc_z`, mean vertical thrust `thrust`,
@@ -411,6 +416,24 @@ mod tests {
         assert_eq!(e.status().state, HteState::NoAcceleration);
         assert_eq!(e.hover_thrust(), 0.354);
         assert_eq!(e.status().variance, 0.1 * 0.1);
+    }
+
+    #[test]
+    fn the_variance_stays_within_its_bounds() {
+        // Found by fuzzing: a tiny σ squared to 0; every sample rejected grew P for ever.
+        let mut t = tuning();
+        t.ht_err_init = 1e-200;
+        assert_eq!(HoverThrustEstimator::new(t, 0.354).status().variance, 1e-10);
+        let mut t = tuning();
+        t.ht_noise = 1.0;
+        t.acc_gate = 1e-3;
+        let mut e = HoverThrustEstimator::new(t, 0.354);
+        for _ in 0..200_000 {
+            e.step(&sample(20.0, 0.354), 1.0, 1e-3);
+        }
+        let st = e.status();
+        assert_eq!(st.state, HteState::Rejected);
+        assert!(st.variance > 0.0 && st.variance <= 1.0, "{st:?}");
     }
 
     #[test]

@@ -153,10 +153,10 @@ crate::param_set! {
     /// 2 kg lift needs.
     #[derive(Debug, Clone, Copy, PartialEq)]
     pub struct HteParams (names "hte_", errors "hte_") {
-        /// Process noise of the hover thrust (1/s): HTE_HT_NOISE.
-        ht_noise: f64 = 0.0036, Positive, "1/s";
-        /// Initial standard deviation of the hover thrust: HTE_HT_ERR_INIT.
-        ht_err_init: f64 = 0.1, Positive, "1";
+        /// Process noise of the hover thrust (1/s): HTE_HT_NOISE (PX4's range up to 1).
+        ht_noise: f64 = 0.0036, PositiveAtMost { max: 1.0 }, "1/s";
+        /// Initial standard deviation of the hover thrust: HTE_HT_ERR_INIT (at most 1).
+        ht_err_init: f64 = 0.1, PositiveAtMost { max: 1.0 }, "1";
         /// Innovation gate (σ): HTE_ACC_GATE.
         acc_gate: f64 = 3.0, Positive, "1";
         /// Vertical speed beyond which the measurement noise grows (m/s): HTE_VZ_THR.
