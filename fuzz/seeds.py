@@ -4,7 +4,8 @@ The seeds are byte strings in the format the targets decode (fuzz/src/lib.rs): p
 control byte (c % 8 < 6: a value in the range from the next two bytes; 6: special value
 number c // 8; 7: raw f64 from the next eight bytes). They start the fuzzer on the paths that
 matter: hover, a climb that moves θ̂, non-finite and zero dt, a roll at the Euler singularity,
-custom gains and bounds, resets; for the plant, rest on the floor, flight with a payload, a
+custom gains and bounds, resets; for the PX4 baseline, hover, a heavier vehicle that moves the
+hover-thrust estimate, NaN accelerations, custom tables; for the plant, rest on the floor, flight with a payload, a
 disturbance and a rotor fault, bad states, substeps = 0.
 """
 
@@ -86,6 +87,39 @@ def arc_seeds() -> dict[str, bytes]:
     return seeds
 
 
+# px4_step ------------------------------------------------------------------------------------
+
+def px4_step(meas: bytes, acc=(0.0, 0.0, 0.0), ref: bytes = b"", dt: bytes = b"", reps_high: int = 0) -> bytes:
+    return op(4, reps_high) + meas + b"".join(sane(v, -30, 30) for v in acc) + ref + dt
+
+
+def px4_seeds() -> dict[str, bytes]:
+    qball = flag(False) + flag(False)  # QBall2, PX4's defaults
+    dt = sane(1e-3, 1e-4, 0.05)
+    hover = px4_step(measurement(pos=(0, 0, 1)), (0, 0, 0), reference(z=1), dt, 15)
+    # Heavier than the model: a_z = g·0.354/0.435 − g while hovering, so the estimate moves.
+    heavy = px4_step(measurement(pos=(0, 0, 1)), (0, 0, 9.81 * 0.354 / 0.435 - 9.81), reference(z=1), dt, 15)
+    climb = b"".join(px4_step(measurement(pos=(0, 0, 0.1 * k), vel=(0, 0, 0.5)), (0, 0, 0.5), reference(z=1), dt, 15)
+                     for k in range(8))
+    return {
+        "hover": qball + hover * 4,
+        "heavy_hover_estimates": qball + heavy * 64,
+        "climb": qball + climb,
+        "lateral_and_yaw": qball + px4_step(measurement(pos=(1, -1, 1), euler=(0.1, -0.1, 3)), (0.5, -0.5, 0),
+                                            reference(x=-1, y=1, z=1.5, psi=-3), dt, 15) * 4,
+        "nan_acceleration": qball + hover + op(4, 15) + measurement(pos=(0, 0, 1)) + special("nan") * 3
+        + reference(z=1) + dt + hover,
+        "bad_dt": qball + hover + px4_step(measurement(pos=(0, 0, 1)), (0, 0, 0), reference(z=1), special("0"))
+        + px4_step(measurement(pos=(0, 0, 1)), (0, 0, 0), reference(z=1), special("nan")) + hover,
+        "huge_state": qball + op(4, 2) + b"".join(raw(1e300) for _ in range(15)) + reference(z=1) + dt + hover,
+        "reset": qball + heavy * 16 + op(0) + hover,
+        # Setup: each of the 46 + 9 table rows from the input (flag 1, then a value), the hover
+        # thrust too.
+        "custom_config": flag(False) + flag(True) + (flag(True) + sane(0.5, 0.0, 2.0)) * (46 + 9)
+        + flag(True) + sane(0.5, 0.0, 1.0) + heavy * 8,
+    }
+
+
 # plant_step ----------------------------------------------------------------------------------
 
 def state(pos=(0.0, 0.0, 0.0), vel=(0.0, 0.0, 0.0), euler=(0.0, 0.0, 0.0), rates=(0.0, 0.0, 0.0)) -> bytes:
@@ -130,7 +164,7 @@ def plant_seeds() -> dict[str, bytes]:
 
 
 def main() -> None:
-    for target, seeds in (("arc_step", arc_seeds()), ("plant_step", plant_seeds())):
+    for target, seeds in (("arc_step", arc_seeds()), ("px4_step", px4_seeds()), ("plant_step", plant_seeds())):
         d = HERE / "corpus" / target
         d.mkdir(parents=True, exist_ok=True)
         for name, data in seeds.items():

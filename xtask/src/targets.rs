@@ -217,7 +217,7 @@ pub struct FuzzBuild {
 
 pub const FUZZ: FuzzBuild = FuzzBuild {
     dir: "fuzz",
-    targets: &["arc_step", "plant_step"],
+    targets: &["arc_step", "px4_step", "plant_step"],
     rustflags: &[
         "--cfg fuzzing",
         "-C passes=sancov-module",
