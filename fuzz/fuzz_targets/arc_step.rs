@@ -7,33 +7,12 @@
 //! within [θ_min, θ_max] of the configuration in force; `reset` restores θ̂(0).
 #![no_main]
 
-use arc_core::control::{ArcConfig, ArcController, ArcGains, OuterPidGains, ReferenceSample};
-use arc_core::{Measurement, Vehicle};
+use arc_core::control::{ArcConfig, ArcController, ArcGains, OuterPidGains};
 use libfuzzer_sys::fuzz_target;
-use nalgebra::Matrix3;
-use quadarc_fuzz::Input;
+use quadarc_fuzz::{measurement, reference, vehicle, Input};
 
 /// Control periods per input at most (records may repeat their sample up to 32 times).
 const MAX_STEPS: usize = 4096;
-
-fn vehicle(inp: &mut Input) -> Vehicle {
-    if !inp.flag() {
-        return Vehicle::qball2();
-    }
-    let d: [f64; 3] = inp.values(0.01, 2.0);
-    let off: [f64; 3] = inp.values(-0.05, 0.05);
-    let inertia = Matrix3::new(
-        d[0], off[0], off[1], off[0], d[1], off[2], off[1], off[2], d[2],
-    );
-    let [m, ct, cq, arm, g] = [
-        inp.value(0.1, 20.0),
-        inp.value(1.0, 100.0),
-        inp.value(0.01, 5.0),
-        inp.value(0.05, 1.0),
-        inp.value(1.0, 20.0),
-    ];
-    Vehicle::new(m, inertia, ct, cq, arm, g).unwrap_or_else(|_| Vehicle::qball2())
-}
 
 fn gains(inp: &mut Input, base: ArcGains) -> ArcGains {
     let mut g = base;
@@ -89,29 +68,6 @@ fn bounds(inp: &mut Input, theta: [f64; 4]) -> ([f64; 4], [f64; 4], [f64; 4]) {
         t0[i] = lo[i] + (hi[i] - lo[i]) * inp.value(0.0, 1.0);
     }
     (lo, hi, t0)
-}
-
-fn measurement(inp: &mut Input) -> Measurement {
-    Measurement {
-        position: inp.values(-5.0, 5.0),
-        velocity: inp.values(-5.0, 5.0),
-        euler: [
-            inp.value(-1.6, 1.6),
-            inp.value(-1.6, 1.6),
-            inp.value(-7.0, 7.0),
-        ],
-        body_rates: inp.values(-10.0, 10.0),
-        acceleration: [f64::NAN; 3],
-    }
-}
-
-fn reference(inp: &mut Input) -> ReferenceSample {
-    ReferenceSample {
-        x: inp.values(-5.0, 5.0),
-        y: inp.values(-5.0, 5.0),
-        z: inp.values(-5.0, 5.0),
-        psi: inp.values(-7.0, 7.0),
-    }
 }
 
 /// `w` is what the call returned. The status's θ̂ is checked against the box too unless
@@ -199,7 +155,7 @@ fuzz_target!(|data: &[u8]| {
             }
             _ => {
                 let reps = 1 + (op / 16) as usize * 2;
-                let m = measurement(&mut inp);
+                let m = measurement(&mut inp, false);
                 let r = reference(&mut inp);
                 let dt = inp.value(1e-4, 0.05);
                 for _ in 0..reps {

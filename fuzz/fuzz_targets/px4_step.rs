@@ -10,30 +10,12 @@
 #![no_main]
 
 use arc_core::control::px4::hover_thrust::HteState;
-use arc_core::control::{HteParams, Px4Config, Px4Controller, Px4Gains, ReferenceSample};
-use arc_core::{Measurement, Vehicle};
+use arc_core::control::{HteParams, Px4Config, Px4Controller, Px4Gains};
 use libfuzzer_sys::fuzz_target;
-use nalgebra::Matrix3;
-use quadarc_fuzz::Input;
+use quadarc_fuzz::{measurement, reference, vehicle, Input};
 
 /// Control periods per input at most (records may repeat their sample up to 32 times).
 const MAX_STEPS: usize = 4096;
-
-fn vehicle(inp: &mut Input) -> Vehicle {
-    if !inp.flag() {
-        return Vehicle::qball2();
-    }
-    let d: [f64; 3] = inp.values(0.01, 2.0);
-    let inertia = Matrix3::from_diagonal(&nalgebra::Vector3::new(d[0], d[1], d[2]));
-    let [m, ct, cq, arm, g] = [
-        inp.value(0.1, 20.0),
-        inp.value(1.0, 100.0),
-        inp.value(0.01, 5.0),
-        inp.value(0.05, 1.0),
-        inp.value(1.0, 20.0),
-    ];
-    Vehicle::new(m, inertia, ct, cq, arm, g).unwrap_or_else(|_| Vehicle::qball2())
-}
 
 /// Each row of the two tables kept or set from the input (0 to 2× its default, or anything).
 fn tables(inp: &mut Input, cfg: &mut Px4Config) {
@@ -55,29 +37,6 @@ fn tables(inp: &mut Input, cfg: &mut Px4Config) {
     }
     if inp.flag() {
         cfg.hover_thrust = inp.value(0.0, 1.0);
-    }
-}
-
-fn measurement(inp: &mut Input) -> Measurement {
-    Measurement {
-        position: inp.values(-5.0, 5.0),
-        velocity: inp.values(-5.0, 5.0),
-        euler: [
-            inp.value(-1.6, 1.6),
-            inp.value(-1.6, 1.6),
-            inp.value(-7.0, 7.0),
-        ],
-        body_rates: inp.values(-10.0, 10.0),
-        acceleration: inp.values(-30.0, 30.0),
-    }
-}
-
-fn reference(inp: &mut Input) -> ReferenceSample {
-    ReferenceSample {
-        x: inp.values(-5.0, 5.0),
-        y: inp.values(-5.0, 5.0),
-        z: inp.values(-5.0, 5.0),
-        psi: inp.values(-7.0, 7.0),
     }
 }
 
@@ -129,12 +88,16 @@ fuzz_target!(|data: &[u8]| {
         match op % 16 {
             0 => {
                 c.reset();
-                assert_eq!(c.status().hover_thrust, h0, "reset must restore the hover thrust");
+                assert_eq!(
+                    c.status().hover_thrust,
+                    h0,
+                    "reset must restore the hover thrust"
+                );
                 check(&c, &c.status().w.clone(), "reset");
             }
             _ => {
                 let reps = 1 + (op / 16) as usize * 2;
-                let m = measurement(&mut inp);
+                let m = measurement(&mut inp, true);
                 let r = reference(&mut inp);
                 let dt = inp.value(1e-4, 0.05);
                 for _ in 0..reps {

@@ -13,6 +13,10 @@
 
 use core::f64::consts::{FRAC_PI_2, PI};
 
+use arc_core::control::ReferenceSample;
+use arc_core::{Measurement, Vehicle};
+use nalgebra::Matrix3;
+
 /// Values that break naive code: non-finite, extreme, signed zeros, and the Euler singularity.
 pub const SPECIALS: [f64; 16] = [
     f64::NAN,
@@ -112,4 +116,54 @@ pub fn within(xs: &[f64], limit: f64) -> bool {
 /// True if `x` is finite and in [lo, hi].
 pub fn between(x: f64, lo: f64, hi: f64) -> bool {
     x.is_finite() && (lo..=hi).contains(&x)
+}
+
+/// The QBall2, or (flag set) a vehicle from the input, the QBall2 again if it is refused.
+pub fn vehicle(inp: &mut Input) -> Vehicle {
+    if !inp.flag() {
+        return Vehicle::qball2();
+    }
+    let d: [f64; 3] = inp.values(0.01, 2.0);
+    let off: [f64; 3] = inp.values(-0.05, 0.05);
+    let inertia = Matrix3::new(
+        d[0], off[0], off[1], off[0], d[1], off[2], off[1], off[2], d[2],
+    );
+    let [m, ct, cq, arm, g] = [
+        inp.value(0.1, 20.0),
+        inp.value(1.0, 100.0),
+        inp.value(0.01, 5.0),
+        inp.value(0.05, 1.0),
+        inp.value(1.0, 20.0),
+    ];
+    Vehicle::new(m, inertia, ct, cq, arm, g).unwrap_or_else(|_| Vehicle::qball2())
+}
+
+/// A controller's measurement; its acceleration from the input when `with_acceleration`
+/// (three more values), NaN (none) otherwise.
+pub fn measurement(inp: &mut Input, with_acceleration: bool) -> Measurement {
+    Measurement {
+        position: inp.values(-5.0, 5.0),
+        velocity: inp.values(-5.0, 5.0),
+        euler: [
+            inp.value(-1.6, 1.6),
+            inp.value(-1.6, 1.6),
+            inp.value(-7.0, 7.0),
+        ],
+        body_rates: inp.values(-10.0, 10.0),
+        acceleration: if with_acceleration {
+            inp.values(-30.0, 30.0)
+        } else {
+            [f64::NAN; 3]
+        },
+    }
+}
+
+/// A reference sample: value and three derivatives per channel.
+pub fn reference(inp: &mut Input) -> ReferenceSample {
+    ReferenceSample {
+        x: inp.values(-5.0, 5.0),
+        y: inp.values(-5.0, 5.0),
+        z: inp.values(-5.0, 5.0),
+        psi: inp.values(-7.0, 7.0),
+    }
 }
