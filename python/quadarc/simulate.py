@@ -14,7 +14,8 @@ __all__ = ["CONTROLLER_CLASSES", "flight_info", "simulate"]
 
 #: The class stepping each controller from Python, by its scenario name: what resolves a
 #: scenario's controller_params into the full configuration a run records.
-CONTROLLER_CLASSES: dict[str, Any] = {"arc": _core.ArcController, "pid": _core.PidController}
+CONTROLLER_CLASSES: dict[str, Any] = {"arc": _core.ArcController, "pid": _core.PidController,
+                                      "px4": _core.Px4Controller}
 
 
 def flight_info(scenario: Scenario, record_every: int) -> dict[str, Any]:
