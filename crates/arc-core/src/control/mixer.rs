@@ -9,6 +9,9 @@
 //!
 //! Attitude goes last because a lost attitude is not recoverable, while a brief thrust or yaw
 //! deficit is.
+//!
+//! [`saturation`] says afterwards which way each virtual input is saturated, for integrators
+//! that must not wind up against a limit (the PID baseline's anti-windup).
 
 use super::flags;
 use crate::airframe::{m0, m0_inverse};
@@ -23,6 +26,67 @@ pub struct Mixed {
     pub u_applied: [f64; 4],
     /// Saturation flags (see [`super::flags`]).
     pub flags: u32,
+}
+
+/// The largest collective u1 = Σ w_i² the rotors can give (all four at w² = 1).
+pub const COLLECTIVE_MAX: f64 = 4.0;
+
+/// The largest roll or pitch input |u2|, |u3| the rotors can give (one of a pair at w² = 1, the
+/// other at 0; docs/derivation.md §10).
+pub const DIFFERENTIAL_MAX: f64 = 1.0;
+
+/// Which way each virtual input u1..u4 is saturated after [`mix`], as a flight stack's control
+/// allocation reports it per axis (PX4's `saturation_status`): an integrator on that input
+/// must not move it further that way.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub struct Saturation {
+    /// More of u_j cannot be realised: the mixer realised less than was asked (its flag for
+    /// that input is set), or a rotor that more u_j would speed up is at w = 1, or one it would
+    /// slow down is at w = 0.
+    pub positive: [bool; 4],
+    /// Less of u_j cannot be realised (the same, the other way).
+    pub negative: [bool; 4],
+}
+
+/// How each rotor's w² moves with each virtual input: the signs of M0⁻¹'s columns
+/// ([`crate::airframe::m0_inverse`]), one row per input.
+const DIRECTIONS: [[f64; 4]; 4] = [
+    [1.0, 1.0, 1.0, 1.0],
+    [0.0, 0.0, 1.0, -1.0],
+    [1.0, -1.0, 0.0, 0.0],
+    [1.0, 1.0, -1.0, -1.0],
+];
+
+/// The mixer's flag that says it moved each input.
+const LIMITED: [u32; 4] = [
+    flags::THRUST_LIMITED,
+    flags::ATTITUDE_LIMITED,
+    flags::ATTITUDE_LIMITED,
+    flags::YAW_LIMITED,
+];
+
+/// Which way each input of `u` is saturated, given what [`mix`] made of it (`m = mix(u)`).
+pub fn saturation(u: &[f64; 4], m: &Mixed) -> Saturation {
+    let mut s = Saturation::default();
+    let rows = DIRECTIONS
+        .iter()
+        .zip(&LIMITED)
+        .zip(u.iter().zip(&m.u_applied));
+    for ((((dir, lim), (asked, got)), pos), neg) in
+        rows.zip(s.positive.iter_mut()).zip(s.negative.iter_mut())
+    {
+        // The flag, not the difference alone: a feasible u comes back as M0 M0⁻¹ u, equal to u
+        // only to rounding.
+        let moved = m.flags & lim != 0;
+        *pos = moved && got < asked;
+        *neg = moved && got > asked;
+        for (d, w) in dir.iter().zip(&m.w) {
+            let (high, low) = (*w >= 1.0, *w <= 0.0);
+            *pos |= (*d > 0.0 && high) || (*d < 0.0 && low);
+            *neg |= (*d > 0.0 && low) || (*d < 0.0 && high);
+        }
+    }
+    s
 }
 
 fn fits(w2: &[f64; 4]) -> bool {
@@ -128,6 +192,34 @@ mod tests {
         let m = mix(&[2.0, 3.0, 1.5, 0.0]);
         assert!(m.flags & flags::ATTITUDE_LIMITED != 0);
         assert!((m.u_applied[1] / m.u_applied[2] - 2.0).abs() < 1e-12);
+    }
+
+    #[test]
+    fn saturation_says_which_way_each_input_is_stuck() {
+        // Hover: free every way.
+        let u = [1.6, 0.0, 0.0, 0.0];
+        assert_eq!(saturation(&u, &mix(&u)), Saturation::default());
+        // Too much collective: all four rotors at 1. More u1 is impossible, less is not; roll
+        // and pitch are stuck both ways (each pair has one rotor that would have to rise).
+        let u = [4.4, 0.0, 0.0, 0.0];
+        let s = saturation(&u, &mix(&u));
+        assert_eq!(s.positive, [true, true, true, true]);
+        assert_eq!(s.negative, [false, true, true, true]);
+        // Negative collective: all at 0, only more u1 is possible.
+        let u = [-1.0, 0.0, 0.0, 0.0];
+        let s = saturation(&u, &mix(&u));
+        assert!(!s.positive[0] && s.negative[0]);
+        // A feasible command with rotor 3 exactly at 1: more roll (u2 raises rotor 3) and more
+        // collective are stuck, less roll is free.
+        let u = m0(&[0.25, 0.25, 1.0, 0.5]);
+        let s = saturation(&u, &mix(&u));
+        assert!(s.positive[0] && s.positive[1] && !s.negative[1] && !s.negative[0]);
+        // Thrust moved down to make room for roll: u1 stuck upwards (the flag and the sign of
+        // the change say so, as does rotor 3 at 1).
+        let u = [3.9, 0.5, 0.0, 0.0];
+        let m = mix(&u);
+        assert!(m.flags & flags::THRUST_LIMITED != 0);
+        assert!(saturation(&u, &m).positive[0] && !saturation(&u, &m).negative[0]);
     }
 
     #[test]
