@@ -1,22 +1,30 @@
 //! The cascaded PID baseline, standing for the vendor's fixed-gain controller of the paper's
 //! Section IV: the same outer position PID as ARC → attitude PID → rotor commands, with gravity
-//! feed-forward at the nominal mass, clamped integrators (anti-windup) and the derivative taken
-//! on the measured rates (never a numerical derivative of the error).
+//! feed-forward at the nominal mass, the derivative taken on the measured rates (never a
+//! numerical derivative of the error), and the integrator handling of a flight stack
+//! (docs/derivation.md §18).
 //!
 //! Altitude: a_z = z̈_d − kpz e_z − kiz ∫e_z − kdz (ż − ż_d), u1 = (g + a_z)/θ1,nom.
 //! Roll (pitch alike): φ̈_c = kpa (φ_d − φ) + kia ∫(φ_d − φ) − kda φ̇, u2 = φ̈_c/θ2,nom.
 //! Yaw: ψ̈_c = ψ̈_d + kpy wrap(ψ_d − ψ) + kdy (ψ̇_d − ψ̇), u4 = ψ̈_c/θ4,nom.
 //! The outer loop's desired tilt is used without its derivatives.
+//!
+//! Integrators: each one's share of its virtual input is bounded by what the rotors can give,
+//! not by a chosen acceleration: the altitude integral with the hover feed-forward spans the
+//! collective from 0 to full, (g − kiz ∫e_z)/θ1,nom ∈ [0, 4], and the roll and pitch integrals
+//! the differential range, |kia ∫e|/θ2,nom ≤ 1. An integrator stops integrating in a direction
+//! in which the mixer says its input is saturated ([`super::mixer::saturation`]), and all of them
+//! are frozen while the supervisor holds a measurement, descends or is landed.
 
 use super::arc::descent_bounds;
 use super::envelope::{bounded, outer_bounds, ENVELOPE};
-use super::mixer::{mix, Mixed};
+use super::mixer::{mix, saturation, Mixed, COLLECTIVE_MAX, DIFFERENTIAL_MAX};
 use super::outer::{OuterInput, OuterPid, OuterPidGains};
 use super::supervisor::{descent_command, Decision, SafetyConfig, Supervisor};
 use super::{flags, ReferenceSample};
 use crate::airframe::Commands;
 use crate::error::{positive, Error};
-use crate::math::{clamp, wrap_angle};
+use crate::math::{clamp, max, wrap_angle};
 use crate::measurement::Measurement;
 use crate::vehicle::Vehicle;
 
@@ -24,7 +32,8 @@ crate::param_set! {
     /// Gains of the cascade's inner loops: proportional and derivative gains > 0, the rest ≥ 0,
     /// all finite. Defaults: altitude poles at (−2)³ (about the bandwidth of ARC's altitude
     /// loop): kpz = 12, kiz = 8, kdz = 6 (the baseline flown in docs/derivation.md §13);
-    /// attitude 100, 20, 20; yaw PD 25, 10.
+    /// attitude 100, 20, 20; yaw PD 25, 10. The integrals' limits are not gains: they follow
+    /// from the nominal vehicle and the rotors' range (the module's doc).
     #[derive(Debug, Clone, Copy, PartialEq)]
     pub struct PidGains (names "", errors "") {
         /// Altitude proportional gain (1/s²).
@@ -33,16 +42,12 @@ crate::param_set! {
         kiz: f64 = 8.0, NonNegative, "1/s³";
         /// Altitude derivative gain (1/s).
         kdz: f64 = 6.0, Positive, "1/s";
-        /// Largest |kiz ∫e_z| (m/s²).
-        z_integral_limit: f64 = 5.0, NonNegative, "m/s²";
         /// Roll/pitch proportional gain (1/s²).
         kpa: f64 = 100.0, Positive, "1/s²";
         /// Roll/pitch integral gain (1/s³).
         kia: f64 = 20.0, NonNegative, "1/s³";
         /// Roll/pitch derivative gain on the measured rate (1/s).
         kda: f64 = 20.0, Positive, "1/s";
-        /// Largest |kia ∫e| (rad/s²).
-        att_integral_limit: f64 = 20.0, NonNegative, "rad/s²";
         /// Yaw proportional gain (1/s²).
         kpy: f64 = 25.0, Positive, "1/s²";
         /// Yaw derivative gain (1/s).
@@ -92,30 +97,55 @@ impl PidConfig {
         self.prove_finite()
     }
 
+    /// The integrals' ranges [lo, hi] for [∫e_z, ∫(φ_d − φ), ∫(θ_d − θ)]: ∫e_z such that the
+    /// altitude integral with the hover feed-forward spans the collective, (g − kiz ∫e_z)/θ1 ∈
+    /// [0, 4]; the attitude integrals such that |kia ∫e|/θ2 ≤ 1 (θ3 for pitch), the rotors'
+    /// differential range. A zero integral gain pins its integral at 0. Never empty: θ > 0.
+    pub fn integral_limits(&self) -> [(f64, f64); 3] {
+        let (k, g) = (&self.gains, self.g);
+        let [t1, t2, t3, _] = self.theta_nominal;
+        let z = if k.kiz > 0.0 {
+            (-(COLLECTIVE_MAX * t1 - g) / k.kiz, g / k.kiz)
+        } else {
+            (0.0, 0.0)
+        };
+        let att = |t: f64| {
+            if k.kia > 0.0 {
+                let l = DIFFERENTIAL_MAX * t / k.kia;
+                (-l, l)
+            } else {
+                (0.0, 0.0)
+            }
+        };
+        [z, att(t2), att(t3)]
+    }
+
     /// The finite-command proof of [`PidConfig::validate`].
     fn prove_finite(&self) -> Result<(), Error> {
         let (e, k, g) = (&ENVELOPE, &self.gains, self.g);
         let [t1, t2, t3, t4] = self.theta_nominal;
         let by = |f: &'static str, v: f64, t: &'static str, b: f64| bounded(f, v, t, b);
         let nom = |t: &'static str, v: f64, b: f64| by("theta_nominal", v, t, b);
-        // Altitude: a_z = z̈_d − kpz e_z − kiz ∫e_z − kdz (ż − ż_d), u1 = (g + a_z)/θ1.
+        // Altitude: a_z = z̈_d − kpz e_z − kiz ∫e_z − kdz (ż − ż_d), u1 = (g + a_z)/θ1, with
+        // −kiz ∫e_z ∈ [−g, 4θ1 − g] (the clamp of `integral_limits`).
         let pz = by("kpz", k.kpz, "kpz·e_z", k.kpz * e.position_error)?;
         let dz = by("kdz", k.kdz, "kdz·ė_z", k.kdz * 2.0 * e.velocity)?;
-        let az = e.accel + pz + k.z_integral_limit + dz;
-        let az = by("z_integral_limit", k.z_integral_limit, "a_z", az)?;
+        let iz = max(
+            by("g", g, "g", g)?,
+            nom("kiz·∫e_z", t1, COLLECTIVE_MAX * t1 - g)?,
+        );
+        let az = by("kdz", k.kdz, "a_z", e.accel + pz + iz + dz)?;
         nom("u1", t1, by("g", g, "g + a_z", g + az)? / t1)?;
         // Roll and pitch on the outer loop's desired angle (its derivatives are formed too).
+        // |kia ∫e| ≤ θ2 (θ3 for pitch): the clamp of `integral_limits`.
         let o = outer_bounds(&self.outer, g)?;
         let pa = by("kpa", k.kpa, "kpa·e", k.kpa * (o.value + e.tilt))?;
         let da = by("kda", k.kda, "kda·φ̇", k.kda * e.euler_rate)?;
-        let a = by(
-            "att_integral_limit",
-            k.att_integral_limit,
-            "φ̈_c",
-            pa + k.att_integral_limit + da,
-        )?;
-        nom("u2", t2, a / t2)?;
-        nom("u3", t3, a / t3)?;
+        for (t, name) in [(t2, "u2"), (t3, "u3")] {
+            let ia = nom("kia·∫e", t, DIFFERENTIAL_MAX * t)?;
+            let a = by("kda", k.kda, "φ̈_c", pa + ia + da)?;
+            nom(name, t, a / t)?;
+        }
         // Yaw: ψ̈_c = ψ̈_d + kpy wrap(ψ_d − ψ) + kdy (ψ̇_d − ψ̇), u4 = ψ̈_c/θ4.
         let py = by("kpy", k.kpy, "kpy·e_ψ", k.kpy * core::f64::consts::PI)?;
         let dy = by("kdy", k.kdy, "kdy·ė_ψ", k.kdy * (e.yaw_rate + e.euler_rate))?;
@@ -269,33 +299,36 @@ impl PidController {
         if !u.iter().all(|v| v.is_finite()) {
             return self.hold(flags::INPUT_REJECTED);
         }
+        let mixed = mix(&u);
+        let sat = saturation(&u, &mixed);
         let Mixed {
             w,
             u_applied,
             flags: mut fl,
-        } = mix(&u);
+        } = mixed;
         fl |= sup_flags;
         if out.tilt_limited {
             fl |= flags::TILT_LIMITED;
         }
-        // Anti-windup: clamp, and hold the altitude integral while thrust saturates.
-        let thrust_sat = fl & (flags::ROTOR_SATURATED | flags::THRUST_LIMITED) != 0;
+        // Anti-windup: an integral moves only where its input is free to go that way (its
+        // input moves with −∫e_z for altitude, +∫e for roll and pitch), then is clamped to its
+        // range. Nothing integrates while the supervisor holds or the vehicle is landed.
         let rates = if integrate {
-            [if thrust_sat { 0.0 } else { ez }, e_phi, e_theta]
+            [
+                unwound(ez, -1.0, sat.positive[0], sat.negative[0]),
+                unwound(e_phi, 1.0, sat.positive[1], sat.negative[1]),
+                unwound(e_theta, 1.0, sat.positive[2], sat.negative[2]),
+            ]
         } else {
             [0.0; 3]
         };
-        for (i, (s, rate)) in self.integrals.iter_mut().zip(rates).enumerate() {
+        let limits = cfg.integral_limits();
+        for ((s, rate), (lo, hi)) in self.integrals.iter_mut().zip(rates).zip(limits) {
             let next = *s + dt * rate;
             if next.is_finite() {
                 *s = next;
             }
-            let lim = match i {
-                0 if k.kiz > 0.0 => k.z_integral_limit / k.kiz,
-                1 | 2 if k.kia > 0.0 => k.att_integral_limit / k.kia,
-                _ => 0.0,
-            };
-            *s = clamp(*s, -lim, lim);
+            *s = clamp(*s, lo, hi);
         }
         if integrate {
             self.outer.commit(&out, dt);
@@ -310,6 +343,17 @@ impl PidController {
             flags: fl,
         };
         w
+    }
+}
+
+/// `rate`, the rate of an integral whose input moves with `direction · rate`, or 0 when that
+/// move would push the input further into a saturation (`up`: it cannot go up; `down`: down).
+fn unwound(rate: f64, direction: f64, up: bool, down: bool) -> f64 {
+    let d = rate * direction;
+    if (d > 0.0 && up) || (d < 0.0 && down) {
+        0.0
+    } else {
+        rate
     }
 }
 
@@ -358,6 +402,78 @@ mod tests {
             PidController::new(cfg),
             Err(Error::NotPositive { field: "kdz", .. })
         ));
+    }
+
+    /// Fly `n` periods with the vehicle held `below` m under a 1 m setpoint, level and still.
+    fn hold_below(c: &mut PidController, below: f64, n: usize) {
+        let m = Measurement {
+            position: [0.0, 0.0, 1.0 - below],
+            ..Measurement::default()
+        };
+        let r = ReferenceSample::hold(0.0, 0.0, 1.0, 0.0);
+        for _ in 0..n {
+            c.step(&m, &r, 1e-3);
+        }
+    }
+
+    #[test]
+    fn altitude_integral_reaches_what_a_heavy_lift_needs_and_stops_at_saturation() {
+        // Issue 13: lifting 2 kg the QBall2 needs a_z ≈ 11.3 m/s² above the nominal
+        // feed-forward; the old clamp (|kiz ∫e_z| ≤ 5 m/s²) left it on the floor.
+        let v = Vehicle::qball2();
+        let mut c = PidController::for_vehicle(&v).unwrap();
+        let (k, t1, g) = (c.config.gains, v.theta()[0], v.g());
+        // 0.5 m low: P gives 6 m/s²; the integral grows until the collective saturates,
+        // (g + 6 + I)/θ1 = 4, I = 4θ1 − g − 6 ≈ 11.9 m/s², and then stops (anti-windup), short
+        // of its range's end 4θ1 − g ≈ 17.9.
+        hold_below(&mut c, 0.5, 20_000);
+        let i = -k.kiz * c.integrals[0];
+        let at_saturation = COLLECTIVE_MAX * t1 - g - k.kpz * 0.5;
+        assert!(i > 11.0, "{i}");
+        assert!((i - at_saturation).abs() < 0.05, "{i} vs {at_saturation}");
+        assert!(c.status().flags & flags::ROTOR_SATURATED != 0);
+        // Another 20 s of the same: not a bit more.
+        let before = c.integrals[0];
+        hold_below(&mut c, 0.5, 20_000);
+        assert!((c.integrals[0] - before).abs() < 1e-3 / k.kiz);
+        // Above the setpoint: it unwinds at once, through zero, until the collective reaches 0:
+        // (g − 6 + I)/θ1 = 0, I = 6 − g ≈ −3.8 m/s², inside its range's end −g.
+        hold_below(&mut c, -0.5, 40_000);
+        let i = -k.kiz * c.integrals[0];
+        assert!((i - (k.kpz * 0.5 - g)).abs() < 0.05, "{i}");
+        // A held saturation never takes an integral past its range (a large error, kiz large).
+        let mut cfg = PidConfig::for_vehicle(&v);
+        cfg.gains.kiz = 500.0;
+        cfg.gains.kia = 500.0;
+        let mut c = PidController::new(cfg).unwrap();
+        let [(zlo, zhi), (alo, ahi), _] = cfg.integral_limits();
+        for below in [1.5, -1.5] {
+            hold_below(&mut c, below, 5_000);
+            assert!((zlo..=zhi).contains(&c.integrals[0]));
+            assert!((alo..=ahi).contains(&c.integrals[1]));
+        }
+        assert_eq!(zhi, g / 500.0);
+        assert_eq!(zlo, -(4.0 * t1 - g) / 500.0);
+        assert_eq!(ahi, v.theta()[1] / 500.0);
+    }
+
+    #[test]
+    fn integrals_frozen_while_the_measurement_is_held() {
+        let v = Vehicle::qball2();
+        let mut c = PidController::for_vehicle(&v).unwrap();
+        hold_below(&mut c, 0.2, 500);
+        let before = c.integrals;
+        let mut m = Measurement {
+            position: [0.0, 0.0, 0.8],
+            ..Measurement::default()
+        };
+        m.position[0] = f64::NAN;
+        let r = ReferenceSample::hold(0.0, 0.0, 1.0, 0.0);
+        for _ in 0..100 {
+            c.step(&m, &r, 1e-3);
+            assert!(c.status().flags & flags::MEASUREMENT_HELD != 0);
+        }
+        assert_eq!(c.integrals, before);
     }
 
     #[test]
