@@ -17,15 +17,15 @@ PACKAGE = Path(quadarc.__file__).parent
 #: TYPE_CHECKING). A new module must be placed here.
 LAYERS = [
     ["_core"],  # the extension
-    ["_checks", "_files", "_json", "_revision", "_tuned", "outcome"],  # leaves: checks, files, data, wording, for everyone
-    ["scenario", "plotting", "ulog"],
+    ["_checks", "_files", "_json", "_revision", "_tuned", "outcome", "parametrisation"],  # leaves: checks, files, data, wording, for everyone
+    ["scenario", "plotting", "ulog", "gains"],
     ["catalog"],
     ["scenario_file"],
     ["result"],
     ["simulate", "report", "sweep.progress", "sweep.columns", "sweep.table", "sweep.grid"],
-    ["tuning", "sweep.batches"],
+    ["sweep.batches"],
     ["faults", "sweep.run"],
-    ["noise_study", "compare"],
+    ["noise_study", "compare", "tuning"],
     ["experiment"],
     ["cli", "sweep"],
     [""],

@@ -60,6 +60,8 @@ from quadarc.scenario import (
 )
 from quadarc.simulate import simulate
 from quadarc.sweep import SweepResult, sweep
+from quadarc.gains import TuningWarning
+from quadarc.tuning import TuningError, tune
 
 # The verdict with error bars: quadarc.compare.run(...), quadarc.compare.write(...).
 from quadarc import compare
@@ -79,6 +81,8 @@ __all__ = [
     "Event",
     "FlightResult",
     "FlightWarning",
+    "TuningError",
+    "TuningWarning",
     "OUTCOMES",
     "Ramp",
     "ReleasePayload",
@@ -103,6 +107,7 @@ __all__ = [
     "simulate",
     "sweep",
     "SweepResult",
+    "tune",
     "ParameterError",
     "Payload",
     "Plant",

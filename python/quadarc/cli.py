@@ -3,7 +3,7 @@
     quadarc reproduce [--out DIR]     the paper's simulation into figures and a metrics table
     quadarc run SCENARIO [options]    fly one scenario (built-in name or TOML file)
     quadarc run --replay RUN          fly a saved run again and check its bits
-    quadarc tune [--out FILE]         re-run the fair tuning of both controllers
+    quadarc tune [--scenario FILE]    re-run the fair tuning, for the QBall2 or a file's vehicle
     quadarc faults [--out FILE] [--controllers arc,pid,px4]
                                       faults and disturbances, each controller, one table
     quadarc compare [options]         every controller on the same uncertain flights: a verdict
@@ -21,6 +21,7 @@ from pathlib import Path
 from typing import Any, Sequence
 
 from quadarc import catalog
+from quadarc._core import Vehicle
 from quadarc._checks import noise_seed
 from quadarc._files import Staged, check_writable, safe_stem, write_text
 from quadarc.experiment import LOG_EVERY, LOGS
@@ -150,17 +151,34 @@ def cmd_run(args: argparse.Namespace) -> int:
 
 
 def cmd_tune(args: argparse.Namespace) -> int:
-    from quadarc import tuning
+    from quadarc import gains, tuning
 
-    # Checked before the tuning's flights (minutes of them), written atomically after.
-    out = tuning.check_out(args.out)
-    result = tuning.tune()
-    path = tuning.write(result, out)
-    for k in ("arc", "pid"):
+    # Where the result goes, checked before the tuning's flights (minutes of them), written
+    # atomically after: --out as one file, and/or the store (--store, or the default store for a
+    # --scenario); neither: tuned_gains.json here, as before.
+    scenario = load_scenario(args.scenario) if args.scenario is not None else None
+    out = tuning.check_out(args.out) if args.out is not None else None
+    name = args.name or (scenario.name if scenario is not None else "qball2-retuned")
+    store = None
+    if args.store is not None or (scenario is not None and out is None):
+        believed = scenario.believed if scenario is not None else Vehicle.qball2()
+        store = gains.check_name(name, gains.fingerprint(believed),
+                                 args.store if args.store is not None else gains.default_store())
+    if out is None and store is None:
+        out = tuning.check_out("tuned_gains.json")
+    t0 = time.perf_counter()
+    evaluations = tuning.EVALUATIONS if args.evaluations is None else args.evaluations
+    result = tuning.tune(scenario, controllers=tuple(args.controllers), evaluations=evaluations,
+                         progress=lambda c, n: print(f"{c}: {n} evaluations, {time.perf_counter() - t0:.0f} s",
+                                                     file=sys.stderr))
+    for k in args.controllers:
         r = result[k]
         print(f"{k}: poles {[round(v, 4) for v in r['poles']]}, cost {r['cost']:.5f} "
               f"(defaults {r['cost_at_defaults']:.5f}), {r['flights']} flights")
-    print(f"wrote: {path}")
+    if out is not None:
+        print(f"wrote: {tuning.write(result, out)}")
+    if store is not None:
+        print(f"saved as {name!r} (vehicle {result['vehicle']['fingerprint']}) in: {gains.save(result, name, store)}")
     return 0
 
 
@@ -258,8 +276,20 @@ def build_parser() -> argparse.ArgumentParser:
     run.add_argument("--seed", type=int, help="sensor-noise seed")
     run.add_argument("--out", default="out", help="output directory (default: out)")
     run.set_defaults(func=cmd_run)
-    tn = sub.add_parser("tune", help="re-run the fair tuning of both controllers (see quadarc.tuning)")
-    tn.add_argument("--out", default="tuned_gains.json", help="where to write the result (default: tuned_gains.json)")
+    tn = sub.add_parser("tune", help="re-run the fair tuning, for the QBall2 or a scenario file's vehicle (see quadarc.tuning)",
+                        description="Tune the controllers' free gains by the fair procedure of quadarc.tuning, on the "
+                                    "paper's experiment (QBall2) or on --scenario FILE (its vehicle, or its [model]). "
+                                    "The result goes to --out as one JSON file and/or into a store of results per "
+                                    "vehicle (--store, default quadarc.gains.default_store() when --scenario is given), "
+                                    "under --name; with neither, to tuned_gains.json.")
+    tn.add_argument("--scenario", metavar="FILE", help="a scenario file (TOML) whose vehicle and flight to tune on")
+    tn.add_argument("--controllers", nargs="+", default=["arc", "pid"], metavar="NAME",
+                    help="the controllers to tune (default: arc pid)")
+    tn.add_argument("--evaluations", type=int,
+                    help="cost evaluations per controller, the same for each (default: quadarc.tuning.EVALUATIONS)")
+    tn.add_argument("--out", help="write the result here as one JSON file")
+    tn.add_argument("--store", help="keep the result in this store of results per vehicle")
+    tn.add_argument("--name", help="the name to keep it under (default: the scenario's name)")
     tn.set_defaults(func=cmd_tune)
     fl = sub.add_parser("faults", help="fly every fault and disturbance with both controllers; write the table")
     fl.add_argument("--out", default="out/faults.md", help="where to write the table (default: out/faults.md)")

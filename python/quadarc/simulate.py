@@ -6,6 +6,7 @@ from typing import Any
 
 from quadarc import _core
 from quadarc._revision import git_revision
+from quadarc.gains import warn_if_untuned
 from quadarc.outcome import warn_if_failed
 from quadarc.result import FlightResult
 from quadarc.scenario import Scenario
@@ -42,7 +43,9 @@ def simulate(scenario: Scenario, *, log: bool = True, record_every: int = 1, war
     controller was designed for, ``metrics["theta_outside_box"]``) issues a
     ``quadarc.FlightWarning`` naming the outcome and its time, unless ``warn=False`` (for a
     caller that reports outcomes itself); to fly many and count failures, use
-    ``quadarc.sweep``, which does not warn."""
+    ``quadarc.sweep``, which does not warn. Likewise a ``quadarc.TuningWarning`` (a
+    FlightWarning) before the flight when the controller's gains were tuned for another vehicle
+    than the one it believes, or left at the QBall2's defaults on another (quadarc.gains)."""
     if not isinstance(scenario, Scenario):
         raise TypeError(f"scenario must be a quadarc.Scenario, got {type(scenario).__name__}")
     if not isinstance(log, bool):
@@ -50,6 +53,8 @@ def simulate(scenario: Scenario, *, log: bool = True, record_every: int = 1, war
     if not isinstance(warn, bool):
         raise TypeError(f"warn must be a bool, got {type(warn).__name__}")
     spec = scenario.to_spec(record_every=record_every)
+    if warn:
+        warn_if_untuned(scenario)
     out = _core.fly(spec, log=log)
     info = flight_info(scenario, record_every)
     if warn:

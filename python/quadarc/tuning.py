@@ -1,82 +1,93 @@
-"""Fair tuning of the free gains of both controllers, by one documented procedure.
+"""Fair tuning of the controllers' free gains, by one documented procedure, for any vehicle.
 
-The free gains are the PID baseline's (altitude, attitude and the outer position loop) and the
-outer position PID that ARC shares (ARC's inner gains are the paper's Table I). Both are tuned
-by the same procedure on the nominal vehicle without payload:
+``tune(scenario=None, controllers=("arc", "pid"), ...)`` tunes every controller named on the
+same flights by the same procedure and returns their gains (what ``quadarc.gains.save`` keeps
+per vehicle and ``quadarc.tuned_gains()`` reads for the QBall2). The free gains of each
+controller are given by its entry in ``quadarc.parametrisation.PARAMETRISATIONS`` (pole
+locations → gains; ARC: the outer position loop it shares with the PID, its inner gains being the
+paper's Table I; the PID: altitude, attitude and outer loop); a controller with an entry there is
+tuned exactly like the others. The procedure, for ``scenario`` (default: the paper's experiment,
+``scenarios.paper_experiment``, on the QBall2):
 
-- flights: the paper's experiment (``scenarios.paper_experiment``) with ``payload=0`` and its
-  QBall2-like sensing with the translational estimator on (``TUNING_SENSING``), once per noise
-  seed of ``SEEDS``;
+- flights: the scenario with every payload's mass set to 0 and the sensing chain on (its
+  ``sensing`` overrides over the QBall2-like defaults, the translational estimator on unless it
+  says otherwise: ``TUNING_SENSING``), once per noise seed of ``seeds`` (``SEEDS``); each
+  controller flies its defaults with the scenario's own parameters for that controller kept and
+  the candidate gains on top;
 - cost of such a flight: RMS(x − x_d) + RMS(y − y_d) + RMS(z − z_d) over the flight (m), against
   the filtered reference, plus the penalties below;
 - effort bound: the RMS command rate (metric ``command_rate_rms``, 1/s) may not exceed 1.2 times
-  what ARC with its Table I gains and the default outer loop uses on the same flights, the same
-  bound for both, so neither buys tracking with more actuator activity than the other allows;
-  rotor saturation for at most 50 ms in all (a single control period at 0 during the landing
-  must not make the cost jump); the bounds enter as the penalty 10·max(0, rate/bound − 1) +
+  what ARC with its default gains uses on the same flights, the same bound for every controller,
+  so none buys tracking with more actuator activity than the others are allowed; rotor
+  saturation for at most 50 ms in all (a single control period at 0 during the landing must not
+  make the cost jump); the bounds enter as the penalty 10·max(0, rate/bound − 1) +
   10·max(0, saturation_time − 0.05 s); a flight whose outcome is not ``ok`` costs 1000;
-- robustness flights: the experiment as flown, with its 0.4 kg payload, at harsher frames than
-  the comparison claims to cover, with a margin of 1.5 (``ROBUSTNESS_SENSING``: 3 mm of noise at
-  10 ms and 1.5 mm at 50 ms, against the claims' 2 mm and 1 mm), on the seeds
-  ``ROBUSTNESS_SEEDS``. Their tracking does not count; the effort bound (ARC's rate × 1.2 in each
+- robustness flights: the scenario as given, payloads on, at harsher frames than the comparison
+  claims to cover, with a margin of 1.5 (``ROBUSTNESS_SENSING``: 3 mm of noise at 10 ms and
+  1.5 mm at 50 ms, against the claims' 2 mm and 1 mm), on the seeds ``robustness_seeds``
+  (``ROBUSTNESS_SEEDS``). Their tracking does not count; the effort bound (ARC's rate × 1.2 in each
   condition), the saturation allowance and the outcome do, with the same penalties. Without them
   the search, seeing 0.2 mm filtered, drives the PID to gains that fly away at 1 mm; without
   the margin, to gains that hold on the seeds tried and fail on others (docs/experiment.md);
 - an evaluation: the mean cost of the tuning flights plus the robustness flights' penalties
-  summed and divided by ``len(SEEDS)``;
-- parametrisation by pole locations, in log space: the outer loop by its triple pole λ_xy
-  (kp = 3λ²/g, ki = λ³/g, kd = 3λ/g, the core's rule for its defaults, from
+  summed and divided by the number of tuning seeds; its flights are flown together, in parallel,
+  by ``quadarc.sweep`` (``threads``, or an ``executor`` such as a Dask client);
+- parametrisation by pole locations, in log space (``PARAMETRISATIONS``): the outer loop by its
+  triple pole λ_xy (kp = 3λ²/g, ki = λ³/g, kd = 3λ/g, the core's rule for its defaults, from
   ``quadarc._core.outer_triple_pole``); the PID's altitude loop by its triple pole λ_z
   (kpz = 3λ², kiz = λ³, kdz = 3λ) and its attitude loop by ω_a (kpa = ω², kda = 2ω, kia = 0.2ω²);
-- optimiser: Nelder–Mead (scipy) from the defaults, its first simplex a factor 1.5 in every
-  pole, at most 40 evaluations per free parameter, restarted from its result while a restart
-  gains more than 0.1 % (at most 4 restarts).
+- optimiser: Nelder–Mead (scipy) from the controller's defaults, its first simplex a factor 1.5
+  in every pole, at most 40 evaluations per free parameter and run, restarted from its result
+  while a restart gains more than 0.1 % (at most 4 restarts), and at most ``evaluations``
+  (``EVALUATIONS``, 240) evaluations per controller in all: the same budget for every controller.
 
-``quadarc tune`` runs it and writes the result; the committed result is
-python/quadarc/data/tuned_gains.json, which ``paper_experiment`` uses.
+A controller for which no evaluation flew every tuning flight ``ok`` gets no gains: ``tune``
+raises a :class:`TuningError` naming the flights that failed at the best candidate and how
+(outcome and time).
+
+``quadarc tune`` runs it (``--scenario FILE`` for a scenario file, quadarc.scenario_file) and
+writes the result (``--out``) or keeps it per vehicle (``--store``, quadarc.gains); the built-in
+QBall2 result is python/quadarc/data/tuned_gains.json, which ``paper_experiment`` uses, made by
+``tune()`` with its defaults.
 """
 
 from __future__ import annotations
 
-import json
+import dataclasses
+import math
 import os
 from pathlib import Path
-from typing import Any, Callable, Mapping
+from typing import Any, Callable, Mapping, Sequence
 
 import numpy as np
 
-from quadarc import _core
+from quadarc._core import Vehicle
 from quadarc._files import check_writable, write_text
 from quadarc._tuned import tuned_gains
 from quadarc.catalog import paper_experiment
-from quadarc.simulate import simulate
+from quadarc.gains import fingerprint, vehicle_record
+from quadarc.parametrisation import (
+    PARAMETRISATIONS,
+    Parametrisation,
+    arc_outer_params,
+    parametrisation,
+    pid_params,
+    register,
+)
+from quadarc.scenario import AttachPayload, Scenario
+from quadarc.sweep.run import sweep
 
-__all__ = ["arc_outer_params", "pid_params", "tune", "tuned_gains"]
-
-
-def arc_outer_params(lam_xy: float) -> dict[str, float]:
-    """ARC's outer loop from its triple pole, on the nominal vehicle (the core's formula)."""
-    return _core.outer_triple_pole(lam_xy)
-
-
-def pid_params(lam_z: float, omega_a: float, lam_xy: float) -> dict[str, float]:
-    """The PID baseline's gains from its pole locations."""
-    return {
-        "kpz": 3 * lam_z**2,
-        "kiz": lam_z**3,
-        "kdz": 3 * lam_z,
-        "kpa": omega_a**2,
-        "kda": 2 * omega_a,
-        "kia": 0.2 * omega_a**2,
-        **arc_outer_params(lam_xy),
-    }
+__all__ = ["PARAMETRISATIONS", "Parametrisation", "TuningError", "arc_outer_params", "check_out", "evaluate",
+           "pid_params", "register", "tune", "tuned_gains", "write"]
 
 
-def _defaults() -> dict[str, list[float]]:
-    # The defaults in pole form: λ_xy from the outer loop's kd = 3λ/g, λ_z from kdz, ω_a from kda.
-    arc, pid = _core.arc_defaults(), _core.pid_defaults()
-    lam_xy = float(arc["kd"]) * _core.Vehicle.qball2().g / 3
-    return {"arc": [lam_xy], "pid": [float(pid["kdz"]) / 3, float(pid["kda"]) / 2, lam_xy]}
+class TuningError(ValueError):
+    """The tuning found no gains with which a controller flies every tuning flight ``ok``;
+    ``failures`` lists those flights (name, outcome, time)."""
+
+    def __init__(self, message: str, failures: list[dict[str, Any]]):
+        super().__init__(message)
+        self.failures = failures
 
 
 #: Noise seeds of the tuning flights: the cost is their mean, so no gain is fitted to one draw.
@@ -92,39 +103,6 @@ ROBUSTNESS_SENSING = ((3e-3, 0.01), (1.5e-3, 0.05))
 #: Noise seeds of the robustness flights.
 ROBUSTNESS_SEEDS = tuple(range(6))
 
-#: The robustness flights' payload (kg): the experiment's.
-ROBUSTNESS_PAYLOAD = 0.4
-
-
-def _fly(controller: str, params: Mapping[str, float], seed: int, payload: float = 0.0,
-         **sensing: float) -> dict[str, Any]:
-    sc = paper_experiment(controller=controller, payload=payload, seed=seed, tuned=False,
-                          sensing={**TUNING_SENSING, **sensing}, **params)
-    return simulate(sc, log=False, warn=False).metrics
-
-
-def _flight_metrics(controller: str, params: Mapping[str, float]) -> list[dict[str, Any]]:
-    """The metrics of the tuning flights, one per seed of ``SEEDS``."""
-    return [_fly(controller, params, s) for s in SEEDS]
-
-
-def _robustness_metrics(controller: str, params: Mapping[str, float]) -> list[list[dict[str, Any]]]:
-    """The metrics of the robustness flights, per condition of ``ROBUSTNESS_SENSING`` one per
-    seed of ``ROBUSTNESS_SEEDS``."""
-    return [[_fly(controller, params, s, ROBUSTNESS_PAYLOAD, mocap_position_noise=n, mocap_latency=lat)
-             for s in ROBUSTNESS_SEEDS] for n, lat in ROBUSTNESS_SENSING]
-
-
-def robustness_failures(controller: str, params: Mapping[str, float]) -> float:
-    """The fraction of the robustness flights whose outcome is not ``ok``."""
-    outcomes = [m["outcome"] for ms in _robustness_metrics(controller, params) for m in ms]
-    return sum(o != "ok" for o in outcomes) / len(outcomes)
-
-
-def _mean(xs: list[float]) -> float:
-    return float(np.mean(xs))
-
-
 #: Rotor saturation (s) the tuning flight may show without penalty.
 SATURATION_ALLOWANCE = 0.05
 
@@ -133,6 +111,9 @@ FAILED_FLIGHT = 1000.0
 
 #: Nelder–Mead's evaluations per free parameter and run, at most.
 MAX_EVALUATIONS = 40
+
+#: Evaluations per controller in all, at most: the same budget for every controller.
+EVALUATIONS = 240
 
 #: Each pole of the first simplex is the start's times this.
 SIMPLEX_STEP = 1.5
@@ -145,13 +126,61 @@ RESTART_GAIN = 1e-3
 #: The effort bound as a multiple of ARC's command rate with its default gains.
 EFFORT_MARGIN = 1.2
 
+#: The controller whose default gains set the effort bound.
+EFFORT_REFERENCE = "arc"
 
-def effort_bounds() -> tuple[float, list[float]]:
-    """1.2 × the mean RMS command rate of ARC (Table I, default outer loop): on the tuning
-    flights, and in each robustness condition."""
-    nominal = EFFORT_MARGIN * _mean([m["command_rate_rms"] for m in _flight_metrics("arc", {})])
-    robust = [EFFORT_MARGIN * _mean([m["command_rate_rms"] for m in ms]) for ms in _robustness_metrics("arc", {})]
-    return nominal, robust
+
+@dataclasses.dataclass(frozen=True)
+class Flights:
+    """The flights of one evaluation, for any controller: the base scenario, the seeds and the
+    sweep's resources."""
+
+    base: Scenario
+    seeds: tuple[int, ...] = SEEDS
+    robustness_seeds: tuple[int, ...] = ROBUSTNESS_SEEDS
+    threads: int | None = None
+    executor: Any = None
+
+    @property
+    def conditions(self) -> tuple[tuple[float, float], ...]:
+        """The robustness conditions flown: ``ROBUSTNESS_SENSING``, none without robustness seeds."""
+        return ROBUSTNESS_SENSING if self.robustness_seeds else ()
+
+    def scenarios(self, controller: str, params: Mapping[str, float]) -> list[Scenario]:
+        """The tuning flights (one per seed), then the robustness flights (per condition, one
+        per robustness seed)."""
+        b = self.base
+        own = dict(b.controller_params) if controller == b.controller else {}
+        sensing = {**TUNING_SENSING, **(b.sensing or {})}
+        fly = b.replace(controller=controller, controller_params={**own, **params})
+        unloaded = fly.replace(events=tuple(
+            dataclasses.replace(e, action=dataclasses.replace(e.action, mass=0.0))
+            if isinstance(e.action, AttachPayload) else e for e in b.events))
+        out = [unloaded.replace(name=f"tune-{controller}-seed{s}", seed=s, sensing=sensing) for s in self.seeds]
+        for n, lat in self.conditions:
+            cond = {**sensing, "mocap_position_noise": n, "mocap_latency": lat}
+            out += [fly.replace(name=f"robust-{controller}-{n * 1e3:g}mm-{lat * 1e3:g}ms-seed{s}", seed=s, sensing=cond)
+                    for s in self.robustness_seeds]
+        return out
+
+    def fly(self, controller: str, params: Mapping[str, float]) -> tuple[list[dict[str, Any]], list[list[dict[str, Any]]]]:
+        """The metrics of the tuning flights, and per robustness condition those of its
+        flights, flown in one sweep."""
+        scs = self.scenarios(controller, params)
+        table = sweep(scs, threads=self.threads, executor=self.executor, progress=False)
+        keys = ("outcome", "outcome_time", "command_rate_rms", "saturation_time", "rms_error_x", "rms_error_y",
+                "rms_error_z", "rms_error_psi")
+        rows = [{"name": sc.name, **{k: _plain(table[k][i]) for k in keys}} for i, sc in enumerate(scs)]
+        n, m = len(self.seeds), len(self.robustness_seeds)
+        return rows[:n], [rows[n + i * m:n + (i + 1) * m] for i in range(len(self.conditions))]
+
+
+def _plain(v: Any) -> Any:
+    return str(v) if isinstance(v, np.str_) else float(v)
+
+
+def _mean(xs: Sequence[float]) -> float:
+    return float(np.mean(xs))
 
 
 def penalty(metrics: Mapping[str, Any], bound: float) -> float:
@@ -168,75 +197,156 @@ def cost(metrics: Mapping[str, Any], bound: float) -> float:
     """The cost of one tuning flight: its tracking error plus its penalties."""
     if metrics["outcome"] != "ok":
         return FAILED_FLIGHT
-    rms = metrics["rms_error"]
-    return float(rms["x"] + rms["y"] + rms["z"] + penalty(metrics, bound))
+    return float(metrics["rms_error_x"] + metrics["rms_error_y"] + metrics["rms_error_z"] + penalty(metrics, bound))
 
 
-def evaluate(controller: str, params: Mapping[str, float], bounds: tuple[float, list[float]]) -> float:
+def effort_bounds(flights: Flights) -> tuple[float, list[float]]:
+    """1.2 × the mean RMS command rate of ARC with its default gains: on the tuning flights, and
+    in each robustness condition."""
+    nominal, robust = flights.fly(EFFORT_REFERENCE, {})
+    bounds = (EFFORT_MARGIN * _mean([m["command_rate_rms"] for m in nominal]),
+              [EFFORT_MARGIN * _mean([m["command_rate_rms"] for m in ms]) for ms in robust])
+    if not all(math.isfinite(b) and b > 0 for b in (bounds[0], *bounds[1])):
+        raise TuningError(f"the effort bound is not a positive number ({bounds}): {EFFORT_REFERENCE}'s reference "
+                          "flights with its default gains gave no usable command rate", [])
+    return bounds
+
+
+def evaluate(flights: Flights, controller: str, params: Mapping[str, float],
+             bounds: tuple[float, list[float]]) -> tuple[float, list[dict[str, Any]]]:
     """One evaluation of the search: the mean cost of the tuning flights plus the robustness
-    flights' penalties, summed and divided by len(SEEDS)."""
+    flights' penalties, summed and divided by the number of tuning seeds; and the tuning flights
+    that did not end ok."""
     nominal, robust = bounds
-    j = _mean([cost(m, nominal) for m in _flight_metrics(controller, params)])
-    pen = sum(penalty(m, b) for ms, b in zip(_robustness_metrics(controller, params), robust) for m in ms)
-    return j + pen / len(SEEDS)
+    ms, rs = flights.fly(controller, params)
+    j = _mean([cost(m, nominal) for m in ms])
+    pen = sum(penalty(m, b) for group, b in zip(rs, robust) for m in group)
+    return j + pen / len(flights.seeds), [m for m in ms if m["outcome"] != "ok"]
 
 
-def _optimise(controller: str, to_params: Callable[..., dict[str, float]], x0: list[float],
-              bounds: tuple[float, list[float]]) -> dict[str, Any]:
-    from scipy.optimize import minimize
+def _failure_text(m: Mapping[str, Any]) -> str:
+    t = m["outcome_time"]
+    return f"{m['name']}: {m['outcome']}" + (f" at {t:.3f} s" if isinstance(t, float) and math.isfinite(t) else "")
+
+
+def _optimise(flights: Flights, controller: str, p: Parametrisation, bounds: tuple[float, list[float]],
+              budget: int) -> dict[str, Any]:
+    from scipy.optimize import minimize  # type: ignore[import-untyped]
+
+    vehicle = flights.base.believed
+    x0 = p.start(vehicle)
+    seen: list[tuple[float, list[float], list[dict[str, Any]]]] = []
 
     def f(logx: np.ndarray) -> float:
-        return evaluate(controller, to_params(*np.exp(logx)), bounds)
+        poles = [float(v) for v in np.exp(logx)]
+        j, failed = evaluate(flights, controller, p.params(poles, vehicle), bounds)
+        seen.append((j, poles, failed))
+        return j
 
     # The first simplex spans a factor SIMPLEX_STEP in every pole: scipy's default (5 % of each
     # coordinate) is a factor 1.002 for a log-pole near 0, λ near 1, and the search then stalls
     # where it starts. It restarts from its result with a fresh simplex until a restart gains
-    # less than RESTART_GAIN (a simplex also collapses early in a flat valley).
+    # less than RESTART_GAIN (a simplex also collapses early in a flat valley), within the budget.
     x, fx, evaluations = np.log(x0), np.inf, 0
     for _ in range(MAX_RESTARTS + 1):
+        maxfev = min(MAX_EVALUATIONS * len(x0), budget - evaluations)
+        if maxfev <= 0:
+            break
         simplex = np.vstack([x, x + np.log(SIMPLEX_STEP) * np.eye(len(x))])
         res = minimize(f, x, method="Nelder-Mead",
-                       options={"maxfev": MAX_EVALUATIONS * len(x0), "xatol": 1e-3, "fatol": 1e-7,
-                                "initial_simplex": simplex})
+                       options={"maxfev": maxfev, "xatol": 1e-3, "fatol": 1e-7, "initial_simplex": simplex})
         evaluations += int(res.nfev)
         better = float(res.fun) < fx * (1 - RESTART_GAIN)
         if float(res.fun) < fx:
             x, fx = res.x, float(res.fun)
         if not better:
             break
+    best = min(seen, key=lambda s: s[0])
+    if best[2]:
+        failures = best[2]
+        raise TuningError(
+            f"tuning {controller!r} for {flights.base.name!r}: none of {len(seen)} evaluations flew every tuning "
+            f"flight ok; at the best poles {[round(v, 4) for v in best[1]]}: "
+            + "; ".join(_failure_text(m) for m in failures), failures)
     poles = [float(v) for v in np.exp(x)]
-    params = to_params(*poles)
-    ms = _flight_metrics(controller, params)
+    params = p.params(poles, vehicle)
+    ms, rs = flights.fly(controller, params)
+    robust = [m["outcome"] for group in rs for m in group]
     return {
         "poles": poles,
         "params": params,
         "cost": fx,
-        "cost_at_defaults": float(f(np.log(x0))),
-        "rms_error": {k: _mean([m["rms_error"][k] for m in ms]) for k in ms[0]["rms_error"]},
+        "cost_at_defaults": seen[0][0],
+        "rms_error": {k: _mean([m[f"rms_error_{k}"] for m in ms]) for k in ("x", "y", "z", "psi")},
         "command_rate_rms": _mean([m["command_rate_rms"] for m in ms]),
         "saturation_time": _mean([m["saturation_time"] for m in ms]),
-        "robustness_failures": robustness_failures(controller, params),
+        "robustness_failures": sum(o != "ok" for o in robust) / len(robust) if robust else 0.0,
         "evaluations": evaluations,
-        "flights": evaluations * (len(SEEDS) + len(ROBUSTNESS_SENSING) * len(ROBUSTNESS_SEEDS)),
+        "flights": evaluations * len(flights.scenarios(controller, params)),
     }
 
 
-def tune() -> dict[str, Any]:
-    """Run the procedure for both controllers; returns what ``tuned_gains()`` reads."""
-    bounds = effort_bounds()
-    x0 = _defaults()
-    return {
-        "procedure": __doc__.strip().splitlines()[0],
+def _count(v: Any, name: str, lo: int) -> int:
+    if isinstance(v, bool) or not isinstance(v, (int, np.integer)):
+        raise TypeError(f"{name} must be an int, got {type(v).__name__}")
+    if int(v) < lo:
+        raise ValueError(f"{name} must be at least {lo}, got {v}")
+    return int(v)
+
+
+def _seeds(v: Any, name: str, allow_empty: bool) -> tuple[int, ...]:
+    if isinstance(v, (str, bytes)) or not isinstance(v, Sequence):
+        raise TypeError(f"{name} must be a sequence of ints, got {type(v).__name__}")
+    out = tuple(_count(s, f"{name}[{i}]", 0) for i, s in enumerate(v))
+    if not out and not allow_empty:
+        raise ValueError(f"{name} must hold at least one seed")
+    return out
+
+
+def tune(scenario: Scenario | None = None, controllers: Sequence[str] = ("arc", "pid"), *,
+         seeds: Sequence[int] = SEEDS, robustness_seeds: Sequence[int] = ROBUSTNESS_SEEDS,
+         evaluations: int = EVALUATIONS, threads: int | None = None, executor: Any = None,
+         progress: Callable[[str, int], None] | None = None) -> dict[str, Any]:
+    """Tune ``controllers`` on ``scenario`` (default: the paper's experiment on the QBall2) by the
+    procedure of this module; returns the gains per controller (``result[c]["params"]``) and how
+    they were found. ``evaluations``: the budget of cost evaluations of each controller;
+    ``seeds`` and ``robustness_seeds``: the noise seeds of the tuning and robustness flights (no
+    robustness seeds: no robustness flights); ``threads``/``executor``: how ``quadarc.sweep``
+    flies each evaluation's flights; ``progress(controller, evaluations_done)`` is called after
+    each controller. A TuningError when a controller finds no gains that fly the tuning
+    flights ok (the message names the flights and how they failed)."""
+    if scenario is None:
+        scenario = paper_experiment(tuned=False)
+    if not isinstance(scenario, Scenario):
+        raise TypeError(f"scenario must be a quadarc.Scenario or None, got {type(scenario).__name__}")
+    if isinstance(controllers, str) or not isinstance(controllers, Sequence) or not controllers:
+        raise TypeError(f"controllers must be a non-empty sequence of names, got {controllers!r}")
+    plist = {c: parametrisation(c) for c in controllers}
+    budget = _count(evaluations, "evaluations", 1)
+    flights = Flights(scenario, _seeds(seeds, "seeds", False), _seeds(robustness_seeds, "robustness_seeds", True),
+                      threads, executor)
+    scenario.to_spec()  # every field checked before the flights
+    vehicle: Vehicle = scenario.believed
+    bounds = effort_bounds(flights)
+    masses = [e.action.mass for e in scenario.events if isinstance(e.action, AttachPayload)]
+    result: dict[str, Any] = {
+        "procedure": (__doc__ or "").strip().splitlines()[0],
         "command": "quadarc tune --out python/quadarc/data/tuned_gains.json",
+        "scenario": scenario.name,
+        "vehicle": {"fingerprint": fingerprint(vehicle), "parameters": vehicle_record(vehicle)},
+        "evaluation_budget": budget,
         "effort_bound_command_rate_rms": bounds[0],
         "robustness_effort_bounds": bounds[1],
-        "seeds": list(SEEDS),
-        "robustness_sensing": [list(c) for c in ROBUSTNESS_SENSING],
-        "robustness_seeds": list(ROBUSTNESS_SEEDS),
-        "robustness_payload": ROBUSTNESS_PAYLOAD,
-        "arc": _optimise("arc", arc_outer_params, x0["arc"], bounds),
-        "pid": _optimise("pid", pid_params, x0["pid"], bounds),
+        "seeds": list(flights.seeds),
+        "robustness_sensing": [list(c) for c in flights.conditions],
+        "robustness_seeds": list(flights.robustness_seeds),
+        "robustness_payload": max(masses, default=0.0),
     }
+    for c, p in plist.items():
+        result[c] = _optimise(flights, c, p, bounds, budget)
+        if progress is not None:
+            progress(c, result[c]["evaluations"])
+    return result
 
 
 def check_out(path: str | Path) -> Path:
@@ -255,6 +365,8 @@ def check_out(path: str | Path) -> Path:
 def write(result: Mapping[str, Any], path: str | Path) -> Path:
     """``result`` as JSON into ``path`` (checked by ``check_out``), atomically
     (quadarc._files.write_text): the whole file or, after any failure, the file as it was."""
+    import json
+
     p = check_out(path)
     text = json.dumps(result, indent=2, sort_keys=True) + "\n"
     return write_text(p, text)
