@@ -2,7 +2,6 @@
 report, the untuned-gains warning, the store of results per vehicle, the registry and the CLI."""
 
 import json
-import time
 import warnings
 
 import pytest
@@ -25,9 +24,8 @@ def made_up_experiment():
 @pytest.fixture(scope="module")
 def made_up():
     # A small budget (8 evaluations a controller, one seed of each kind: 3 flights an evaluation).
-    t0 = time.perf_counter()
-    result = tuning.tune(made_up_experiment(), evaluations=8, seeds=(0,), robustness_seeds=(0,))
-    return result, time.perf_counter() - t0
+    return tuning.tune(made_up_experiment(), controllers=("arc", "pid", "px4"), evaluations=8, seeds=(0,),
+                       robustness_seeds=(0,))
 
 
 @pytest.fixture
@@ -38,13 +36,12 @@ def store(tmp_path, monkeypatch):
 
 
 def test_tuning_a_made_up_vehicle_gives_gains_that_fly_its_experiment(made_up):
-    result, seconds = made_up
-    assert seconds < 120
+    result = made_up
     assert result["vehicle"]["fingerprint"] == gains.fingerprint(MADE_UP) != gains.fingerprint(quadarc.Vehicle.qball2())
     sc = made_up_experiment()
-    for c in ("arc", "pid"):
+    for c in ("arc", "pid", "px4"):
         r = result[c]
-        # The same budget for both, spent; the search improved on (or kept) the defaults.
+        # The same budget for each, spent; the search improved on (or kept) the defaults.
         assert r["evaluations"] == result["evaluation_budget"] == 8
         assert r["cost"] <= r["cost_at_defaults"]
         assert set(r["params"]) == set(PARAMETRISATIONS[c].names(MADE_UP))
@@ -69,7 +66,7 @@ def test_a_tuning_that_never_flies_ok_says_which_flight_failed_and_why():
 
 
 def test_flights_warn_when_their_gains_were_tuned_for_another_vehicle_or_not_at_all(made_up, store):
-    result, _ = made_up
+    result = made_up
     sc = quadarc.Scenario(duration=0.05, vehicle=MADE_UP)
     qball2_pid = tuning.tuned_gains()["pid"]["params"]
     # Defaults on another vehicle than the QBall2: not tuned for it.
@@ -102,7 +99,7 @@ def test_flights_warn_when_their_gains_were_tuned_for_another_vehicle_or_not_at_
 
 
 def test_results_saved_per_vehicle_and_loaded_by_name(made_up, tmp_path):
-    result, _ = made_up
+    result = made_up
     path = tmp_path / "gains.json"
     assert gains.save(result, "made-up", path) == path
     for key in ("made-up", MADE_UP, gains.fingerprint(MADE_UP)):

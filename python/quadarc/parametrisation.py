@@ -22,7 +22,7 @@ from typing import Callable, Sequence
 from quadarc import _core
 from quadarc._core import Vehicle
 
-__all__ = ["PARAMETRISATIONS", "Parametrisation", "arc_outer_params", "parametrisation", "pid_params",
+__all__ = ["PARAMETRISATIONS", "Parametrisation", "arc_outer_params", "parametrisation", "pid_params", "px4_params",
            "register"]
 
 
@@ -81,10 +81,35 @@ def _pid_start(v: Vehicle) -> list[float]:
     return [float(d["kdz"]) / 3, float(d["kda"]) / 2, _outer_pole(d, v)]  # type: ignore[arg-type]
 
 
+#: The PX4 baseline's tuned gains: its position P and velocity PID, per plane.
+_PX4_XY = ("mpc_xy_p", "mpc_xy_vel_p_acc", "mpc_xy_vel_i_acc", "mpc_xy_vel_d_acc")
+_PX4_Z = ("mpc_z_p", "mpc_z_vel_p_acc", "mpc_z_vel_i_acc", "mpc_z_vel_d_acc")
+
+
+def px4_params(s_xy: float, s_z: float, vehicle: Vehicle | None = None) -> dict[str, float]:
+    """The PX4 baseline's position and velocity gains from PX4's defaults with their time axis
+    scaled by s (the loop's bandwidth × s): position P and velocity P scale with s, the
+    velocity I with s², the velocity D (dimensionless, m/s² per m/s²) not at all, which moves
+    every pole of the linear cascade by the factor s and keeps its damping. ``s_xy`` scales the
+    horizontal loops, ``s_z`` the vertical one; s = 1 is PX4's defaults (the attitude and rate
+    loops keep PX4's gains, converted by docs/derivation.md §18)."""
+    d = _core.px4_defaults(vehicle)
+    out = {}
+    for names, s in ((_PX4_XY, s_xy), (_PX4_Z, s_z)):
+        p, vp, vi, vd = names
+        out.update({p: float(d[p]) * s, vp: float(d[vp]) * s, vi: float(d[vi]) * s**2, vd: float(d[vd])})  # type: ignore[arg-type]
+    return out
+
+
+def _px4_start(v: Vehicle) -> list[float]:
+    return [1.0, 1.0]
+
+
 #: Controller name -> its parametrisation. ARC tunes only the outer loop it shares with the PID.
 PARAMETRISATIONS: dict[str, Parametrisation] = {
     "arc": Parametrisation(("lambda_xy",), lambda p, v: arc_outer_params(p[0], v), _arc_start),
     "pid": Parametrisation(("lambda_z", "omega_a", "lambda_xy"), lambda p, v: pid_params(p[0], p[1], p[2], v), _pid_start),
+    "px4": Parametrisation(("s_xy", "s_z"), lambda p, v: px4_params(p[0], p[1], v), _px4_start),
 }
 
 

@@ -2,7 +2,7 @@
 //! Section IV: the same outer position PID as ARC → attitude PID → rotor commands, with gravity
 //! feed-forward at the nominal mass, the derivative taken on the measured rates (never a
 //! numerical derivative of the error), and the integrator handling of a flight stack
-//! (docs/derivation.md §18).
+//! (docs/derivation.md §19).
 //!
 //! Altitude: a_z = z̈_d − kpz e_z − kiz ∫e_z − kdz (ż − ż_d), u1 = (g + a_z)/θ1,nom.
 //! Roll (pitch alike): φ̈_c = kpa (φ_d − φ) + kia ∫(φ_d − φ) − kda φ̇, u2 = φ̈_c/θ2,nom.
