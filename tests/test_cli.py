@@ -23,7 +23,7 @@ def test_reproduce_writes_figures_and_tables(tmp_path):
     assert cli.main(["reproduce", "--out", str(tmp_path)]) == 0
     for name in ["fig4_paper_simulation_altitude.png", "fig5_paper_simulation_theta1.png",
                  "paper_simulation_metrics.md", "paper_simulation_metrics.csv", "paper_simulation_metrics.json",
-                 "fig6_experiment_z.png", "fig7_experiment_theta1.png", "fig8_experiment_x.png",
+                 "fig6_experiment_z.png", "fig7_experiment_theta1.png", "fig8_experiment_x.png", "fig_hover_thrust.png",
                  "experiment_metrics.md", "experiment_metrics.csv", "experiment_metrics.json",
                  "sensitivity.md", "fig_sensitivity_pid_altitude.png", "noise_study.md", "noise_study.csv",
                  "fig_noise_study.png", "compare.md", "compare.csv", "fig_compare_lift_off_drop.png",

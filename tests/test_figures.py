@@ -144,3 +144,18 @@ def test_noise_study_figure(figures, tmp_path):
     plotting.noise_study_figure({(0.01, "ARC"): curve, (0.05, "ARC"): curve}, tmp_path / "n.png", "noise")
     (fig,) = figures
     check(fig)
+
+
+def test_hover_thrust_beside_theta1(figures, tmp_path):
+    ex = {c: quadarc.simulate(scenarios.get("paper-experiment", controller=c), warn=False) for c in ("arc", "px4")}
+    g = quadarc.Vehicle.qball2().g
+    plotting.hover_thrust_figure(ex["arc"], ex["px4"], g, tmp_path / "h.png", "hover thrust")
+    (fig,) = figures
+    check(fig)
+    top, err = fig.axes
+    # ARC's line is g/(4 θ̂1); the truth with +0.4 kg carried is 0.435 (mean w², issue 13).
+    arc_line = next(line for line in top.get_lines() if line.get_label().startswith("ARC"))
+    np.testing.assert_allclose(arc_line.get_ydata(), g / (4 * ex["arc"].theta_hat[:, 0]))
+    truth = next(line for line in top.get_lines() if line.get_label().startswith("true"))
+    carried = ex["px4"].log["payload_mass"] > 0
+    np.testing.assert_allclose(np.asarray(truth.get_ydata())[carried].max(), 0.435, atol=2e-3)

@@ -100,8 +100,10 @@ def _reproduce(out: Path, progress: Progress | None, seed: int, logs: str, log_e
             "ARC (Table I)": catalog.get("paper-simulation"),
             "ARC, adaptation off (Γ = 0)": catalog.get("paper-simulation-no-adaptation"),
             "PID (altitude poles at −2)": catalog.get("paper-simulation").replace(controller="pid", name="paper-simulation-pid"),
+            "PX4 baseline (PX4's defaults)": catalog.get("paper-simulation").replace(controller="px4", name="paper-simulation-px4"),
         },
-        "exp": {"ARC": exp(controller="arc", seed=seed), "PID": exp(controller="pid", seed=seed)},
+        "exp": {"ARC": exp(controller="arc", seed=seed), "PID": exp(controller="pid", seed=seed),
+                "PX4 baseline": exp(controller="px4", seed=seed)},
         "untuned": {
             "PID, untuned (poles at −2, note §10)": exp(controller="pid", tuned=False, seed=seed),
         },
@@ -129,7 +131,7 @@ def _reproduce(out: Path, progress: Progress | None, seed: int, logs: str, log_e
 
     sim, ex, var, sens = res["sim"], res["exp"], {**res["untuned"], **res["variants"]}, res["sens"]
     w = rep.written
-    w.append(plotting.paper_figure_altitude({k: v for k, v in sim.items() if "PID" not in k},
+    w.append(plotting.paper_figure_altitude({k: v for k, v in sim.items() if k.startswith("ARC")},
              out / "fig4_paper_simulation_altitude.png", "Paper simulation (Fig. 4): 1 m step, +0.4 kg at 15 s, ideal sensing"))
     w.append(plotting.paper_figure_theta({"ARC (Table I)": sim["ARC (Table I)"]}, out / "fig5_paper_simulation_theta1.png",
              r"Paper simulation (Fig. 5): adaptation of $\theta_1$"))
@@ -139,6 +141,8 @@ def _reproduce(out: Path, progress: Progress | None, seed: int, logs: str, log_e
     w.append(plotting.paper_figure_theta({"ARC": ex["ARC"]}, out / "fig7_experiment_theta1.png",
              r"Experiment (Fig. 7): $\hat\theta_1$ through lift-off and release"))
     w.append(plotting.experiment_figure(ex, "x", out / "fig8_experiment_x.png", "Experiment (Fig. 8): motion in x"))
+    w.append(plotting.hover_thrust_figure(ex["ARC"], ex["PX4 baseline"], exp().vehicle.g, out / "fig_hover_thrust.png",
+             "Experiment: the PX4 baseline's hover-thrust estimate beside ARC's θ̂1"))
     w += write_tables({**ex, **var}, out / "experiment_metrics", EXPERIMENT_COLUMNS)
 
     # Sensitivity of the ranking to the PID's altitude stiffness.

@@ -282,6 +282,43 @@ def sensitivity_figure(factors: Any, pid: Mapping[str, Any], arc: Mapping[str, f
     return path
 
 
+def hover_thrust_figure(arc: Flight, px4: Flight, g: float, path: Path, title: str) -> Path:
+    """Both adaptations on the same flight, in one unit: the PX4 baseline's hover-thrust estimate
+    (±1σ of its filter as a band) and the hover thrust ARC's θ̂1 stands for, g/(4θ̂1) (θ1 = cT/M,
+    and hover is a mean w² of Mg/(4cT)), against the truth g/(4θ1); below, each one's relative
+    error with the ±2 % band of the settling claims. ``g``: the plant's gravity (m/s²)."""
+    plt = _plt()
+    fig, (ax, err) = plt.subplots(2, 1, figsize=(9, 6), sharex=True, gridspec_kw={"height_ratios": [1.4, 1]})
+    truth = g / (4.0 * px4.theta_true[:, 0])
+    hte = px4.log["hover_thrust"]  # type: ignore[attr-defined]
+    est, sd = hte[:, 0], np.sqrt(np.maximum(hte[:, 1], 0.0))
+    implied = g / (4.0 * arc.theta_hat[:, 0])
+    ax.plot(px4.t, truth, "k--", lw=1, label="true hover thrust $g/(4\\theta_1)$")
+    ax.plot(px4.t, est, color="C2", lw=1.4, label=_label("PX4 baseline: hover-thrust estimate", px4))
+    ax.fill_between(px4.t, est - sd, est + sd, color="C2", alpha=0.2, label="PX4 baseline: ±1σ of its filter")
+    ax.plot(arc.t, implied, color="C0", lw=1.4, label=_label("ARC: $g/(4\\hat\\theta_1)$", arc))
+    _mark_named_events(ax, px4)
+    ax.set_ylabel("hover thrust, mean $w^2$ (1)")
+    ax.set_title(title)
+    ax.grid(alpha=0.3)
+    ax.legend(loc="best", fontsize="small")
+    for r, y, colour, label in ((px4, est, "C2", "PX4 baseline"), (arc, implied, "C0", "ARC")):
+        t_true = g / (4.0 * r.theta_true[:, 0])
+        err.plot(r.t, (y - t_true) / t_true * 100.0, color=colour, lw=1.2, label=label)
+    for b in (-2.0, 2.0):
+        err.axhline(b, color="0.4", ls=":", lw=1)
+    err.set_ylim(-15, 15)
+    _mark_named_events(err, px4)
+    err.set_xlabel("time (s)")
+    err.set_ylabel("relative error (%)")
+    err.grid(alpha=0.3)
+    err.legend(loc="best", fontsize="small")
+    fig.tight_layout()
+    fig.savefig(path, dpi=130)
+    plt.close(fig)
+    return path
+
+
 def noise_study_figure(curves: Mapping[tuple[float, str], Mapping[str, Any]], path: Path, title: str) -> Path:
     """The noise study: per latency, the fraction of flights whose outcome is ok and the upward
     drift at the release (median, interquartile range as a band) against the mocap noise."""
