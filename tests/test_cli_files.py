@@ -148,7 +148,8 @@ def test_faults_checks_its_arguments_before_flying(tmp_path, monkeypatch):
 # quadarc tune --out: checked before tuning, written atomically ------------------------------
 
 TUNED = {"arc": {"poles": [1.0], "cost": 0.1, "cost_at_defaults": 0.2, "flights": 3},
-         "pid": {"poles": [1.0, 2.0, 3.0], "cost": 0.1, "cost_at_defaults": 0.2, "flights": 3}}
+         "pid": {"poles": [1.0, 2.0, 3.0], "cost": 0.1, "cost_at_defaults": 0.2, "flights": 3},
+         "px4": {"poles": [1.0, 1.0, 1.0, 1.0], "cost": 0.1, "cost_at_defaults": 0.2, "flights": 3}}
 
 
 @pytest.fixture

@@ -368,8 +368,8 @@ def test_fault_rows_fly_with_px4():
 
     table, results = faults.fault_table(controllers=("px4",))
     outcomes = {k: r.metrics["outcome"] for k, r in results.items()}
-    # PX4's defaults hold every row but the 2 kg lift, which falls back to the floor when the
-    # payload goes taut (docs/derivation.md §18).
+    # The tuned PX4 baseline holds every row but the 2 kg lift, which falls back to the floor
+    # when the payload goes taut (docs/derivation.md §18).
     assert outcomes == {f"{k}-px4": ("crashed" if k == "heavy-lift" else "ok") for k in faults.FAULTS}
     assert "| PX4 |" in table
 

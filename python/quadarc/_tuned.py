@@ -16,7 +16,7 @@ def tuned_gains() -> dict[str, Any]:
     """The committed tuning result (python/quadarc/data/tuned_gains.json)."""
     text = resources.files("quadarc").joinpath("data/tuned_gains.json").read_text()
     data = json.loads(text)
-    for k in ("arc", "pid"):
+    for k in ("arc", "pid", "px4"):
         if not all(math.isfinite(v) for v in data[k]["params"].values()):
             raise ValueError(f"tuned_gains.json: non-finite {k} gains")
     return data

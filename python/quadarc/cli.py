@@ -283,8 +283,8 @@ def build_parser() -> argparse.ArgumentParser:
                                     "vehicle (--store, default quadarc.gains.default_store() when --scenario is given), "
                                     "under --name; with neither, to tuned_gains.json.")
     tn.add_argument("--scenario", metavar="FILE", help="a scenario file (TOML) whose vehicle and flight to tune on")
-    tn.add_argument("--controllers", nargs="+", default=["arc", "pid"], metavar="NAME",
-                    help="the controllers to tune (default: arc pid)")
+    tn.add_argument("--controllers", nargs="+", default=list(CONTROLLERS), metavar="NAME",
+                    help=f"the controllers to tune (default: {' '.join(CONTROLLERS)})")
     tn.add_argument("--evaluations", type=int,
                     help="cost evaluations per controller, the same for each (default: quadarc.tuning.EVALUATIONS)")
     tn.add_argument("--out", help="write the result here as one JSON file")
@@ -294,8 +294,8 @@ def build_parser() -> argparse.ArgumentParser:
     fl = sub.add_parser("faults", help="fly every fault and disturbance with both controllers; write the table")
     fl.add_argument("--out", default="out/faults.md", help="where to write the table (default: out/faults.md)")
     fl.add_argument("--seed", type=int, default=0, help="noise seed (default: 0)")
-    fl.add_argument("--controllers", default="arc,pid",
-                    help=f"comma-separated controllers to fly, of {', '.join(CONTROLLERS)} (default: arc,pid)")
+    fl.add_argument("--controllers", default=",".join(CONTROLLERS),
+                    help=f"comma-separated controllers to fly, of {', '.join(CONTROLLERS)} (default: all)")
     fl.set_defaults(func=cmd_faults)
     from quadarc.compare import N_FLIGHTS, RESAMPLES
 

@@ -17,7 +17,7 @@ from quadarc._tuned import tuned_gains
 from quadarc.outcome import describe
 from quadarc.report import markdown_table
 from quadarc.result import FlightResult
-from quadarc.scenario import At, Channel, Event, Ramp, RotorEfficiency, Scenario, Step
+from quadarc.scenario import CONTROLLERS, At, Channel, Event, Ramp, RotorEfficiency, Scenario, Step
 from quadarc.catalog import paper_experiment
 from quadarc.simulate import simulate
 
@@ -85,7 +85,7 @@ def survived(r: FlightResult) -> bool:
 
 
 def fault_table(seed: int = 0, progress: Callable[[int, int, str], None] | None = None,
-                controllers: Sequence[str] = ("arc", "pid")) -> tuple[str, dict[str, FlightResult]]:
+                controllers: Sequence[str] = CONTROLLERS) -> tuple[str, dict[str, FlightResult]]:
     """Fly every fault with each of ``controllers``; the Markdown table and the results."""
     rows, results = [], {}
     k = len(controllers)

@@ -86,30 +86,47 @@ _PX4_XY = ("mpc_xy_p", "mpc_xy_vel_p_acc", "mpc_xy_vel_i_acc", "mpc_xy_vel_d_acc
 _PX4_Z = ("mpc_z_p", "mpc_z_vel_p_acc", "mpc_z_vel_i_acc", "mpc_z_vel_d_acc")
 
 
-def px4_params(s_xy: float, s_z: float, vehicle: Vehicle | None = None) -> dict[str, float]:
-    """The PX4 baseline's position and velocity gains from PX4's defaults with their time axis
-    scaled by s (the loop's bandwidth × s): position P and velocity P scale with s, the
-    velocity I with s², the velocity D (dimensionless, m/s² per m/s²) not at all, which moves
-    every pole of the linear cascade by the factor s and keeps its damping. ``s_xy`` scales the
-    horizontal loops, ``s_z`` the vertical one; s = 1 is PX4's defaults (the attitude and rate
-    loops keep PX4's gains, converted by docs/derivation.md §18)."""
+#: The roll and pitch attitude cascade: angle P, then rate P, I and D, per axis.
+_PX4_ATT = (("mc_roll_p", "mc_rollrate_p", "mc_rollrate_i", "mc_rollrate_d"),
+            ("mc_pitch_p", "mc_pitchrate_p", "mc_pitchrate_i", "mc_pitchrate_d"))
+
+
+def _time_scaled(d: dict[str, object], names: Sequence[str], s: float) -> dict[str, float]:
+    # P-then-PID cascade on a time axis scaled by s: the two P by s, I by s², D unchanged.
+    p, vp, vi, vd = names
+    return {p: float(d[p]) * s, vp: float(d[vp]) * s, vi: float(d[vi]) * s**2, vd: float(d[vd])}  # type: ignore[arg-type]
+
+
+def px4_params(s_xy: float, s_z: float, s_att: float = 1.0, d_rate: float = 1.0,
+               vehicle: Vehicle | None = None) -> dict[str, float]:
+    """The PX4 baseline's gains from PX4's defaults with the time axis of a loop scaled by s (its
+    bandwidth × s): in each cascade of a P loop around a PID loop the two P gains scale with s,
+    the I gain with s², the D gain (dimensionless here) not at all, which moves every pole of the
+    linear cascade by the factor s and keeps its damping; s = 1 is PX4's defaults. ``s_xy``
+    scales the horizontal position and velocity loops, ``s_z`` the vertical ones, ``s_att`` the
+    roll and pitch attitude and rate loops (PX4's gains converted by docs/derivation.md §18;
+    yaw keeps PX4's), and ``d_rate`` the roll and pitch rate loops' D gain on its own: the time
+    scaling leaves D alone, but the gyro's noise, differentiated, is what D passes to the
+    rotors (with PX4's D the command rate is 17.9 s⁻¹ on the experiment, 4.1 s⁻¹ without D,
+    against ARC's 10.3 s⁻¹). The factors are dimensionless (the search's coordinates, like the
+    other controllers' poles)."""
     d = _core.px4_defaults(vehicle)
-    out = {}
-    for names, s in ((_PX4_XY, s_xy), (_PX4_Z, s_z)):
-        p, vp, vi, vd = names
-        out.update({p: float(d[p]) * s, vp: float(d[vp]) * s, vi: float(d[vi]) * s**2, vd: float(d[vd])})  # type: ignore[arg-type]
+    out = {**_time_scaled(d, _PX4_XY, s_xy), **_time_scaled(d, _PX4_Z, s_z)}
+    for axis in _PX4_ATT:
+        out.update(_time_scaled(d, axis, s_att))
+        out[axis[3]] *= d_rate
     return out
 
 
 def _px4_start(v: Vehicle) -> list[float]:
-    return [1.0, 1.0]
+    return [1.0, 1.0, 1.0, 1.0]
 
 
 #: Controller name -> its parametrisation. ARC tunes only the outer loop it shares with the PID.
 PARAMETRISATIONS: dict[str, Parametrisation] = {
     "arc": Parametrisation(("lambda_xy",), lambda p, v: arc_outer_params(p[0], v), _arc_start),
     "pid": Parametrisation(("lambda_z", "omega_a", "lambda_xy"), lambda p, v: pid_params(p[0], p[1], p[2], v), _pid_start),
-    "px4": Parametrisation(("s_xy", "s_z"), lambda p, v: px4_params(p[0], p[1], v), _px4_start),
+    "px4": Parametrisation(("s_xy", "s_z", "s_att", "d_rate"), lambda p, v: px4_params(*p, vehicle=v), _px4_start),
 }
 
 

@@ -74,7 +74,7 @@ from quadarc.parametrisation import (
     pid_params,
     register,
 )
-from quadarc.scenario import AttachPayload, Scenario
+from quadarc.scenario import CONTROLLERS, AttachPayload, Scenario
 from quadarc.sweep.run import sweep
 
 __all__ = ["PARAMETRISATIONS", "Parametrisation", "TuningError", "arc_outer_params", "check_out", "evaluate",
@@ -303,7 +303,7 @@ def _seeds(v: Any, name: str, allow_empty: bool) -> tuple[int, ...]:
     return out
 
 
-def tune(scenario: Scenario | None = None, controllers: Sequence[str] = ("arc", "pid"), *,
+def tune(scenario: Scenario | None = None, controllers: Sequence[str] = CONTROLLERS, *,
          seeds: Sequence[int] = SEEDS, robustness_seeds: Sequence[int] = ROBUSTNESS_SEEDS,
          evaluations: int = EVALUATIONS, threads: int | None = None, executor: Any = None,
          progress: Callable[[str, int], None] | None = None) -> dict[str, Any]:
