@@ -24,8 +24,9 @@
 
 // Version of this ABI: bumped whenever a function or a struct layout changes. 2: the
 // translational estimator (`arc_estimator_*`). 3: `ArcGains` grows by the desired-compensation
-// rows (`ks1`..`kn4`, `regressor`).
-#define ARC_FFI_ABI_VERSION 3
+// rows (`ks1`..`kn4`, `regressor`). 4: the PX4-structured baseline (`arc_px4_*`, its structs
+// and the `ARC_HTE_*` codes); nothing of version 3 changed.
+#define ARC_FFI_ABI_VERSION 4
 
 // `ArcGains::regressor`: compensation and regressor on the measured states (the paper's ARC).
 #define ARC_REGRESSOR_MEASURED 0.0
@@ -102,6 +103,24 @@
 // `ArcSetpoint::kind`: from `at`, move towards `to` at `rate` units/s, then hold.
 #define ARC_SETPOINT_RAMP 1
 
+// `ArcPx4Status::hte_state`: on the ground, or not yet airborne: the estimator is frozen.
+#define ARC_HTE_GROUNDED 0
+
+// No acceleration was given (NULL or a non-finite vertical component): frozen.
+#define ARC_HTE_NO_ACCELERATION 1
+
+// The measurement is held (position or velocity missing): frozen.
+#define ARC_HTE_HELD 2
+
+// Gathering the samples of one fusion period.
+#define ARC_HTE_AVERAGING 3
+
+// A measurement was fused this period.
+#define ARC_HTE_FUSED 4
+
+// A measurement was rejected by the innovation gate this period.
+#define ARC_HTE_REJECTED 5
+
 // Bytes of static storage that always hold an `ArcController` of this ABI version (at least
 // `arc_controller_size()`), for firmware that sizes its memory at compile time.
 #define ARC_CONTROLLER_STORAGE 2048
@@ -115,6 +134,9 @@
 // Bytes of static storage that always hold an `ArcEstimator`.
 #define ARC_ESTIMATOR_STORAGE 4096
 
+// Bytes of static storage that always hold an `ArcPx4Controller` (new in ABI version 4).
+#define ARC_PX4_STORAGE 2048
+
 // An alignment that suits every instance (a multiple of each `*_align()`).
 #define ARC_STORAGE_ALIGN 16
 
@@ -126,6 +148,9 @@ typedef struct ArcEstimator ArcEstimator;
 
 // A simulated plant in caller memory (opaque), for software-in-the-loop tests.
 typedef struct ArcPlant ArcPlant;
+
+// A PX4-structured baseline controller in caller memory (opaque).
+typedef struct ArcPx4Controller ArcPx4Controller;
 
 // A reference generator (setpoints through the 8th-order prefilter) in caller memory (opaque).
 typedef struct ArcReferenceGenerator ArcReferenceGenerator;
@@ -427,6 +452,196 @@ typedef struct ArcEstimate {
   uint64_t periods_since_fused;
 } ArcEstimate;
 
+// The PX4-structured baseline's loops (arc-core's `Px4Gains` table, PX4's parameter names in
+// lower case, in table order; docs/derivation.md §18). Get the defaults from
+// `arc_px4_config_default`.
+typedef struct ArcPx4Gains {
+  // Horizontal position P gain (1/s): MPC_XY_P.
+  double mpc_xy_p;
+  // Vertical position P gain (1/s): MPC_Z_P.
+  double mpc_z_p;
+  // Horizontal velocity P gain (m/s² per m/s): MPC_XY_VEL_P_ACC.
+  double mpc_xy_vel_p_acc;
+  // Horizontal velocity I gain (m/s² per m): MPC_XY_VEL_I_ACC.
+  double mpc_xy_vel_i_acc;
+  // Horizontal velocity D gain (m/s² per m/s²): MPC_XY_VEL_D_ACC.
+  double mpc_xy_vel_d_acc;
+  // Vertical velocity P gain (m/s² per m/s): MPC_Z_VEL_P_ACC.
+  double mpc_z_vel_p_acc;
+  // Vertical velocity I gain (m/s² per m): MPC_Z_VEL_I_ACC.
+  double mpc_z_vel_i_acc;
+  // Vertical velocity D gain (m/s² per m/s²): MPC_Z_VEL_D_ACC.
+  double mpc_z_vel_d_acc;
+  // Largest horizontal speed setpoint (m/s): MPC_XY_VEL_MAX.
+  double mpc_xy_vel_max;
+  // Largest climb rate setpoint (m/s): MPC_Z_VEL_MAX_UP.
+  double mpc_z_vel_max_up;
+  // Largest descent rate setpoint (m/s): MPC_Z_VEL_MAX_DN.
+  double mpc_z_vel_max_dn;
+  // Largest tilt (rad): MPC_TILTMAX_AIR, 45°.
+  double mpc_tiltmax_air;
+  // Least collective thrust (normalised): MPC_THR_MIN.
+  double mpc_thr_min;
+  // Largest collective thrust (normalised): MPC_THR_MAX.
+  double mpc_thr_max;
+  // Horizontal thrust margin kept from the vertical priority (normalised):
+  // MPC_THR_XY_MARG.
+  double mpc_thr_xy_marg;
+  // Cut-off of the velocity derivative's low-pass (Hz): MPC_VELD_LP.
+  double mpc_veld_lp;
+  // Roll attitude P gain (1/s): MC_ROLL_P.
+  double mc_roll_p;
+  // Pitch attitude P gain (1/s): MC_PITCH_P.
+  double mc_pitch_p;
+  // Yaw attitude P gain (1/s): MC_YAW_P.
+  double mc_yaw_p;
+  // Weight of yaw against tilt in the attitude error: MC_YAW_WEIGHT.
+  double mc_yaw_weight;
+  // Largest roll rate setpoint (rad/s): MC_ROLLRATE_MAX, 220°/s.
+  double mc_rollrate_max;
+  // Largest pitch rate setpoint (rad/s): MC_PITCHRATE_MAX, 220°/s.
+  double mc_pitchrate_max;
+  // Largest yaw rate setpoint (rad/s): MC_YAWRATE_MAX, 200°/s.
+  double mc_yawrate_max;
+  // Roll rate P gain (normalised torque per rad/s): MC_ROLLRATE_P.
+  double mc_rollrate_p;
+  // Roll rate I gain: MC_ROLLRATE_I.
+  double mc_rollrate_i;
+  // Roll rate D gain: MC_ROLLRATE_D.
+  double mc_rollrate_d;
+  // Roll rate feed-forward: MC_ROLLRATE_FF.
+  double mc_rollrate_ff;
+  // Roll rate overall gain: MC_ROLLRATE_K.
+  double mc_rollrate_k;
+  // Largest |roll rate integral| (normalised torque): MC_RR_INT_LIM.
+  double mc_rr_int_lim;
+  // Pitch rate P gain: MC_PITCHRATE_P.
+  double mc_pitchrate_p;
+  // Pitch rate I gain: MC_PITCHRATE_I.
+  double mc_pitchrate_i;
+  // Pitch rate D gain: MC_PITCHRATE_D.
+  double mc_pitchrate_d;
+  // Pitch rate feed-forward: MC_PITCHRATE_FF.
+  double mc_pitchrate_ff;
+  // Pitch rate overall gain: MC_PITCHRATE_K.
+  double mc_pitchrate_k;
+  // Largest |pitch rate integral|: MC_PR_INT_LIM.
+  double mc_pr_int_lim;
+  // Yaw rate P gain: MC_YAWRATE_P.
+  double mc_yawrate_p;
+  // Yaw rate I gain: MC_YAWRATE_I.
+  double mc_yawrate_i;
+  // Yaw rate D gain: MC_YAWRATE_D.
+  double mc_yawrate_d;
+  // Yaw rate feed-forward: MC_YAWRATE_FF.
+  double mc_yawrate_ff;
+  // Yaw rate overall gain: MC_YAWRATE_K.
+  double mc_yawrate_k;
+  // Largest |yaw rate integral|: MC_YR_INT_LIM.
+  double mc_yr_int_lim;
+  // Cut-off of the angular acceleration's low-pass for the D terms (Hz):
+  // IMU_DGYRO_CUTOFF.
+  double imu_dgyro_cutoff;
+  // Angular acceleration of one unit of normalised roll torque on the airframe PX4's
+  // rate gains are tuned for (rad/s²): the x500, 2·8.55 N·0.174 m / 0.0217 kg m².
+  double ref_roll_accel;
+  // The same about pitch (rad/s²).
+  double ref_pitch_accel;
+  // The same about yaw (rad/s²): 2·0.016 m·8.55 N / 0.04 kg m².
+  double ref_yaw_accel;
+} ArcPx4Gains;
+
+// The hover-thrust estimator's parameters (arc-core's `HteParams` table, PX4's `HTE_*`).
+typedef struct ArcPx4HteParams {
+  // Process noise of the hover thrust (1/s): HTE_HT_NOISE (PX4's range up to 1).
+  double ht_noise;
+  // Initial standard deviation of the hover thrust: HTE_HT_ERR_INIT (at most 1).
+  double ht_err_init;
+  // Innovation gate (σ): HTE_ACC_GATE.
+  double acc_gate;
+  // Vertical speed beyond which the measurement noise grows (m/s): HTE_VZ_THR.
+  double vz_thr;
+  // Horizontal speed beyond which the measurement noise grows (m/s): HTE_VXY_THR.
+  double vxy_thr;
+  // Half-width of the hover thrust's bounds around mpc_thr_hover: HTE_THR_RANGE (PX4's
+  // default 0.2).
+  double thr_range;
+  // Fusion period (s): the means of a_z and thrust over it are fused.
+  double period;
+  // Height above the ground the vehicle must once reach to count as airborne (m). PX4
+  // waits for 1 m of range-finder distance; the flights here climb to 1 m.
+  double in_air_height;
+  // How long the estimate must look valid before it feeds the velocity loop (s): PX4's
+  // 2 s hysteresis.
+  double valid_time;
+} ArcPx4HteParams;
+
+// Everything a PX4 baseline is built from (arc-core's `Px4Config`). Besides each field's own
+// range, the whole must pass the finite-command proof, or it is refused (`ARC_ERR_INVALID`).
+typedef struct ArcPx4Config {
+  // The loops' gains and limits.
+  struct ArcPx4Gains gains;
+  // The hover-thrust estimator.
+  struct ArcPx4HteParams hte;
+  // Initial hover thrust (normalised thrust, the mean of w²): MPC_THR_HOVER, m g / (4 cT) of
+  // the model vehicle, in (0, 1).
+  double hover_thrust;
+  // The model's θ = [cT/m, cT d/Ixx, cT d/Iyy, cQ/Izz], each > 0: θ2..θ4 turn angular
+  // accelerations into virtual inputs, θ1 scales nothing but the failsafe descent.
+  double theta_nominal[4];
+  // Gravity used by the laws (m/s²), > 0.
+  double g;
+  // The failsafe supervisor and the land detector, as for ARC.
+  struct ArcSafety safety;
+} ArcPx4Config;
+
+// A snapshot of the PX4 baseline's last period (arc-core's `Px4Status`).
+typedef struct ArcPx4Status {
+  // Errors [z − z_d, ż − ż_d, e_x, p, e_y, q, e_z, ψ̇_d − r]: e the attitude error (rad,
+  // body frame), p, q, r the body rates.
+  double errors[8];
+  // Desired roll and pitch (rad).
+  double desired_tilt[2];
+  // Velocity setpoint (m/s).
+  double vel_sp[3];
+  // Acceleration setpoint (m/s²).
+  double acc_sp[3];
+  // Thrust vector (normalised, world frame).
+  double thrust[3];
+  // Body-rate setpoint (rad/s).
+  double rate_sp[3];
+  // Rate loop output (PX4's normalised torque).
+  double torque[3];
+  // Hover thrust the velocity loop uses (normalised).
+  double hover_thrust;
+  // The hover-thrust estimator's estimate T_h (normalised).
+  double hte_hover_thrust;
+  // Its variance P.
+  double hte_variance;
+  // The last innovation (m/s²).
+  double hte_innovation;
+  // The last innovation variance.
+  double hte_innovation_var;
+  // The last test ratio (≥ 1: gated out).
+  double hte_test_ratio;
+  // The measurement noise R ((m/s²)²).
+  double hte_accel_var;
+  // Virtual inputs asked for (w² units).
+  double u[4];
+  // Virtual inputs realised after saturation.
+  double u_applied[4];
+  // Rotor commands sent.
+  double w[4];
+  // `ARC_FLAG_*` bits.
+  uint32_t flags;
+  // 1 if the estimate is valid (and feeds the velocity loop), else 0.
+  uint32_t hte_valid;
+  // What the estimator did this period: `ARC_HTE_*`.
+  uint32_t hte_state;
+  // Always 0.
+  uint32_t reserved;
+} ArcPx4Status;
+
 #ifdef __cplusplus
 extern "C" {
 #endif // __cplusplus
@@ -678,6 +893,78 @@ int32_t arc_estimator_correct(struct ArcEstimator *e, double x, double y, double
 // # Safety
 // `e` as for `arc_estimator_predict`; `out` null or writable.
 int32_t arc_estimator_get(struct ArcEstimator *e, struct ArcEstimate *out);
+
+// Bytes of memory an `ArcPx4Controller` needs.
+size_t arc_px4_size(void);
+
+// Alignment (bytes) the memory of an `ArcPx4Controller` needs.
+size_t arc_px4_align(void);
+
+// The default configuration for the model `vehicle`: PX4's default gains and limits, the
+// hover-thrust estimator's defaults (`thr_range` 0.5, not PX4's 0.2), the initial hover thrust
+// m g / (4 cT) and θ of the vehicle. `ARC_ERR_INVALID` if the vehicle is.
+//
+// # Safety
+// `vehicle` is null or readable, `out` null or writable.
+int32_t arc_px4_config_default(const struct ArcVehicle *vehicle, struct ArcPx4Config *out);
+
+// Build a PX4 baseline from `config` (validated, the finite-command proof included) in the
+// caller's block `mem` of `mem_size` bytes, aligned to `arc_px4_align()`, and write its handle
+// to `*out`. The hover-thrust estimate starts at `config.hover_thrust`, integrators at zero,
+// the held command at zero.
+//
+// `ARC_ERR_TOO_SMALL` if `mem_size < arc_px4_size()`, `ARC_ERR_INVALID` if the configuration
+// is refused (then a block that held an instance no longer does). The block must stay valid
+// and must not move while the handle is in use; nothing needs to be freed.
+//
+// # Safety
+// `mem` is null or points at `mem_size` writable bytes owned by the caller; `config` is null
+// or readable; `out` is null or writable.
+int32_t arc_px4_init(void *mem,
+                     size_t mem_size,
+                     const struct ArcPx4Config *config,
+                     struct ArcPx4Controller **out);
+
+// Back to the initial state: integrators, filters and held command to zero, and the
+// hover-thrust estimator to its initial estimate (as PX4 does on disarm). The configuration
+// is kept.
+//
+// # Safety
+// `c` is null or a handle from `arc_px4_init`, not used by another thread meanwhile.
+int32_t arc_px4_reset(struct ArcPx4Controller *c);
+
+// The configuration into `*out`.
+//
+// # Safety
+// `c` as for `arc_px4_reset`; `out` is null or writable.
+int32_t arc_px4_config(struct ArcPx4Controller *c, struct ArcPx4Config *out);
+
+// One control period, as `arc_controller_step` (the same result codes, the same handling of
+// unusable input by the same supervisor), plus the acceleration the hover-thrust estimator
+// fuses: `accel` is NULL (none) or points at three doubles [ax, ay, az], the inertial
+// acceleration in the world frame, z up (m/s²), over the period that ends now (e.g. the
+// translational estimator's, or the accelerometer's specific force rotated into the world
+// frame with g added back). Only az is read today. With NULL or a non-finite az the estimator
+// is frozen for the period (`ARC_HTE_NO_ACCELERATION`) and the loops fly on the hover thrust
+// they have. `ARC_ERR_MISALIGNED` if `accel` is not aligned for a double.
+//
+// # Safety
+// `c` as for `arc_px4_reset`; `measurement` and `reference` are null or readable; `accel` is
+// null or points at three readable doubles; `out` is null or writable.
+int32_t arc_px4_step(struct ArcPx4Controller *c,
+                     const struct ArcMeasurement *measurement,
+                     const double *accel,
+                     const struct ArcReference *reference,
+                     double dt,
+                     struct ArcCommands *out);
+
+// The status of the last period (setpoints, errors, the hover-thrust estimate, its variance,
+// test ratio, validity and state, the virtual inputs and commands, `ARC_FLAG_*` bits) into
+// `*out`.
+//
+// # Safety
+// `c` as for `arc_px4_reset`; `out` is null or writable.
+int32_t arc_px4_status(struct ArcPx4Controller *c, struct ArcPx4Status *out);
 
 #ifdef __cplusplus
 }  // extern "C"

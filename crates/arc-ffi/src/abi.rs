@@ -5,8 +5,9 @@ use super::*;
 
 /// Version of this ABI: bumped whenever a function or a struct layout changes. 2: the
 /// translational estimator (`arc_estimator_*`). 3: `ArcGains` grows by the desired-compensation
-/// rows (`ks1`..`kn4`, `regressor`).
-pub const ARC_FFI_ABI_VERSION: u32 = 3;
+/// rows (`ks1`..`kn4`, `regressor`). 4: the PX4-structured baseline (`arc_px4_*`, its structs
+/// and the `ARC_HTE_*` codes); nothing of version 3 changed.
+pub const ARC_FFI_ABI_VERSION: u32 = 4;
 
 /// `ArcGains::regressor`: compensation and regressor on the measured states (the paper's ARC).
 pub const ARC_REGRESSOR_MEASURED: f64 = 0.0;
@@ -83,3 +84,29 @@ const _: () = assert!(ARC_MAX_SETPOINTS == setpoint::MAX_SETPOINTS);
 pub const ARC_SETPOINT_STEP: u32 = 0;
 /// `ArcSetpoint::kind`: from `at`, move towards `to` at `rate` units/s, then hold.
 pub const ARC_SETPOINT_RAMP: u32 = 1;
+
+/// `ArcPx4Status::hte_state`: on the ground, or not yet airborne: the estimator is frozen.
+pub const ARC_HTE_GROUNDED: u32 = 0;
+/// No acceleration was given (NULL or a non-finite vertical component): frozen.
+pub const ARC_HTE_NO_ACCELERATION: u32 = 1;
+/// The measurement is held (position or velocity missing): frozen.
+pub const ARC_HTE_HELD: u32 = 2;
+/// Gathering the samples of one fusion period.
+pub const ARC_HTE_AVERAGING: u32 = 3;
+/// A measurement was fused this period.
+pub const ARC_HTE_FUSED: u32 = 4;
+/// A measurement was rejected by the innovation gate this period.
+pub const ARC_HTE_REJECTED: u32 = 5;
+
+const _: () = {
+    use arc_core::control::px4::hover_thrust::HteState as S;
+    assert!(
+        ARC_HTE_GROUNDED == S::Grounded as u32
+            && ARC_HTE_NO_ACCELERATION == S::NoAcceleration as u32
+            && ARC_HTE_HELD == S::Held as u32
+            && ARC_HTE_AVERAGING == S::Averaging as u32
+            && ARC_HTE_FUSED == S::Fused as u32
+            && ARC_HTE_REJECTED == S::Rejected as u32
+            && S::NAMES.len() == 6
+    );
+};

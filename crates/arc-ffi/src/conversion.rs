@@ -43,6 +43,8 @@ pub(crate) const GAINS_N: usize = leading(size_of::<ArcGains>());
 pub(crate) const OUTER_N: usize = leading(size_of::<ArcOuterGains>());
 pub(crate) const SAFETY_N: usize = leading(core::mem::offset_of!(ArcSafety, land_detector));
 pub(crate) const ESTIMATOR_N: usize = leading(size_of::<ArcEstimatorConfig>());
+pub(crate) const PX4_GAINS_N: usize = leading(size_of::<ArcPx4Gains>());
+pub(crate) const PX4_HTE_N: usize = leading(size_of::<ArcPx4HteParams>());
 
 const _: () = assert!(
     size_of::<ArcGains>() == GAINS_N * size_of::<f64>()
@@ -52,6 +54,10 @@ const _: () = assert!(
         && SAFETY_N <= SafetyConfig::COMPONENTS
         && size_of::<ArcEstimatorConfig>() == ESTIMATOR_N * size_of::<f64>()
         && ESTIMATOR_N <= EstimatorConfig::COMPONENTS
+        && size_of::<ArcPx4Gains>() == PX4_GAINS_N * size_of::<f64>()
+        && PX4_GAINS_N <= ctl::Px4Gains::COMPONENTS
+        && size_of::<ArcPx4HteParams>() == PX4_HTE_N * size_of::<f64>()
+        && PX4_HTE_N <= ctl::HteParams::COMPONENTS
 );
 
 impl ArcEstimatorConfig {
@@ -174,7 +180,101 @@ impl ArcConfig {
     }
 }
 
+impl ArcPx4Gains {
+    pub(crate) fn from_core(g: &ctl::Px4Gains) -> Self {
+        // SAFETY: #[repr(C)], every field f64 (size checked above).
+        unsafe { mirror::<_, _, PX4_GAINS_N>(g) }
+    }
+
+    pub(crate) fn to_core(self) -> ctl::Px4Gains {
+        // SAFETY: as in `from_core`.
+        unsafe { from_mirror::<_, _, PX4_GAINS_N>(&self, ctl::Px4Gains::default()) }
+    }
+}
+
+impl ArcPx4HteParams {
+    pub(crate) fn from_core(h: &ctl::HteParams) -> Self {
+        // SAFETY: #[repr(C)], every field f64 (size checked above).
+        unsafe { mirror::<_, _, PX4_HTE_N>(h) }
+    }
+
+    pub(crate) fn to_core(self) -> ctl::HteParams {
+        // SAFETY: as in `from_core`.
+        unsafe { from_mirror::<_, _, PX4_HTE_N>(&self, ctl::HteParams::default()) }
+    }
+}
+
+impl ArcPx4Config {
+    pub(crate) fn from_core(c: &ctl::Px4Config) -> Self {
+        Self {
+            gains: ArcPx4Gains::from_core(&c.gains),
+            hte: ArcPx4HteParams::from_core(&c.hte),
+            hover_thrust: c.hover_thrust,
+            theta_nominal: c.theta_nominal,
+            g: c.g,
+            safety: ArcSafety::from_core(&c.safety),
+        }
+    }
+
+    /// The core's configuration (not yet validated; `Px4Controller::new` does that).
+    pub(crate) fn to_core(self) -> Res<ctl::Px4Config> {
+        Ok(ctl::Px4Config {
+            gains: self.gains.to_core(),
+            hte: self.hte.to_core(),
+            hover_thrust: self.hover_thrust,
+            theta_nominal: self.theta_nominal,
+            g: self.g,
+            safety: self.safety.to_core()?,
+        })
+    }
+}
+
+impl ArcPx4Status {
+    pub(crate) fn from_core(s: &ctl::Px4Status) -> Self {
+        let h = &s.hte;
+        Self {
+            errors: s.errors,
+            desired_tilt: s.desired_tilt,
+            vel_sp: s.vel_sp,
+            acc_sp: s.acc_sp,
+            thrust: s.thrust,
+            rate_sp: s.rate_sp,
+            torque: s.torque,
+            hover_thrust: s.hover_thrust,
+            hte_hover_thrust: h.hover_thrust,
+            hte_variance: h.variance,
+            hte_innovation: h.innovation,
+            hte_innovation_var: h.innovation_var,
+            hte_test_ratio: h.test_ratio,
+            hte_accel_var: h.accel_var,
+            u: s.u,
+            u_applied: s.u_applied,
+            w: s.w,
+            flags: s.flags,
+            hte_valid: u32::from(h.valid),
+            hte_state: h.state as u32,
+            reserved: 0,
+        }
+    }
+}
+
 impl ArcMeasurement {
+    /// The core's measurement with the PX4 baseline's acceleration: `accel` null (none: NaN,
+    /// which freezes the hover-thrust estimator) or three doubles [ax, ay, az] (m/s², world
+    /// frame, z up).
+    ///
+    /// # Safety
+    /// `accel` is null or points at three readable doubles.
+    pub(crate) unsafe fn to_core_with(self, accel: *const f64) -> Res<Measurement> {
+        let m = self.to_core();
+        if accel.is_null() {
+            return Ok(m);
+        }
+        // SAFETY: non-null; checked aligned here, readable by the caller's contract.
+        let a = unsafe { read_in(accel.cast::<[f64; 3]>()) }?;
+        Ok(m.with_acceleration(a))
+    }
+
     pub(crate) fn to_core(self) -> Measurement {
         Measurement {
             position: self.position,

@@ -17,6 +17,10 @@
 //! The translational estimator (`arc_estimator_*`: position, velocity and accelerometer bias
 //! from the accelerometer and late motion-capture frames) feeds the controller's measurement.
 //!
+//! The PX4-structured baseline (`arc_px4_*`, ABI version 4) follows the controller's
+//! conventions: caller memory, a tagged handle with its configuration's checksum, the same
+//! result codes; its step also takes the acceleration its hover-thrust estimator fuses.
+//!
 //! Besides the controller, the plant (`arc_plant_*`) and the reference generator
 //! (`arc_reference_*`) are exported for software-in-the-loop tests of the firmware: the C test
 //! program crates/arc-ffi/c/flight_test.c flies the paper's scenario with them.
@@ -69,11 +73,16 @@ mod export_sil;
 pub mod estimator;
 // Exported: the translational estimator.
 mod export_estimator;
+// The PX4-structured baseline, as Rust-ABI functions.
+pub mod px4;
+// Exported: the PX4-structured baseline.
+mod export_px4;
 
 pub use abi::*;
 use conversion::*;
 pub use export_controller::*;
 pub use export_estimator::*;
+pub use export_px4::*;
 pub use export_queries::*;
 pub use export_sil::*;
 use memory::*;

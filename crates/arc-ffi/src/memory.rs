@@ -47,6 +47,23 @@ impl Integrity for ctl::ArcController {
     }
 }
 
+impl Integrity for ctl::Px4Controller {
+    /// The same checksum over the PX4 baseline's configuration: every gain and limit, the
+    /// estimator's parameters, the initial hover thrust, the model's θ, g and the safety rows.
+    fn checksum(&self) -> u64 {
+        let c = self.config();
+        let h = c.gains.fold_values(SEED, mix);
+        let h = c.hte.fold_values(h, mix);
+        let h = c.safety.fold_values(h, mix);
+        let h = c.theta_nominal.iter().fold(h, |h, x| mix(h, *x));
+        let h = mix(mix(h, c.hover_thrust), c.g);
+        let h = h
+            .rotate_left(5)
+            .wrapping_add(usize::from(c.safety.land_detector));
+        h as u64
+    }
+}
+
 /// The checksum's starting value (any non-zero constant).
 const SEED: usize = 0x9e37_79b9;
 
@@ -70,6 +87,7 @@ pub(crate) const MAGIC_CONTROLLER: u64 = u64::from_le_bytes(*b"arc-ctl1");
 pub(crate) const MAGIC_PLANT: u64 = u64::from_le_bytes(*b"arc-plt1");
 pub(crate) const MAGIC_REFERENCE: u64 = u64::from_le_bytes(*b"arc-ref1");
 pub(crate) const MAGIC_ESTIMATOR: u64 = u64::from_le_bytes(*b"arc-est1");
+pub(crate) const MAGIC_PX4: u64 = u64::from_le_bytes(*b"arc-px41");
 
 /// Bytes of static storage that always hold an `ArcController` of this ABI version (at least
 /// `arc_controller_size()`), for firmware that sizes its memory at compile time.
@@ -80,6 +98,8 @@ pub const ARC_PLANT_STORAGE: usize = 1024;
 pub const ARC_REFERENCE_STORAGE: usize = 8192;
 /// Bytes of static storage that always hold an `ArcEstimator`.
 pub const ARC_ESTIMATOR_STORAGE: usize = 4096;
+/// Bytes of static storage that always hold an `ArcPx4Controller` (new in ABI version 4).
+pub const ARC_PX4_STORAGE: usize = 2048;
 /// An alignment that suits every instance (a multiple of each `*_align()`).
 pub const ARC_STORAGE_ALIGN: usize = 16;
 
@@ -89,10 +109,12 @@ const _: () = assert!(
         && size_of::<Slot<Plant>>() <= ARC_PLANT_STORAGE
         && size_of::<Slot<ReferenceGenerator>>() <= ARC_REFERENCE_STORAGE
         && size_of::<Slot<TranslationalEstimator>>() <= ARC_ESTIMATOR_STORAGE
+        && size_of::<Slot<ctl::Px4Controller>>() <= ARC_PX4_STORAGE
         && ARC_STORAGE_ALIGN % align_of::<Slot<ctl::ArcController>>() == 0
         && ARC_STORAGE_ALIGN % align_of::<Slot<Plant>>() == 0
         && ARC_STORAGE_ALIGN % align_of::<Slot<ReferenceGenerator>>() == 0
         && ARC_STORAGE_ALIGN % align_of::<Slot<TranslationalEstimator>>() == 0
+        && ARC_STORAGE_ALIGN % align_of::<Slot<ctl::Px4Controller>>() == 0
 );
 
 pub(crate) type Res<T> = Result<T, i32>;

@@ -1051,3 +1051,379 @@ fn a_stray_write_into_the_configuration_is_noticed_and_set_calls_keep_the_seal()
         assert_eq!(arc_controller_step(h, &m, &r, 1e-3, &mut w), ARC_OK);
     }
 }
+
+// The PX4-structured baseline (`arc_px4_*`).
+
+fn default_px4_config() -> ArcPx4Config {
+    let mut c = ArcPx4Config::default();
+    assert_eq!(unsafe { arc_px4_config_default(&qball2(), &mut c) }, ARC_OK);
+    c
+}
+
+fn px4(mem: &mut [u64], cfg: &ArcPx4Config) -> *mut ArcPx4Controller {
+    let mut h = core::ptr::null_mut();
+    let code = unsafe { arc_px4_init(mem.as_mut_ptr().cast(), mem.len() * 8, cfg, &mut h) };
+    assert_eq!(code, ARC_OK);
+    assert_eq!(h.cast::<u64>(), mem.as_mut_ptr());
+    h
+}
+
+#[test]
+fn px4_queries_defaults_and_storage() {
+    assert_eq!(ARC_FFI_ABI_VERSION, 4);
+    let (size, align) = (arc_px4_size(), arc_px4_align());
+    assert!(size > 16 && size <= ARC_PX4_STORAGE);
+    assert!(align.is_power_of_two() && align >= 8 && ARC_STORAGE_ALIGN % align == 0);
+    assert_eq!(size % align, 0);
+    let c = default_px4_config();
+    let core = ctl::Px4Config::for_vehicle(&Vehicle::qball2());
+    assert_eq!(c.to_core(), Ok(core));
+    assert_eq!(ArcPx4Config::from_core(&core), c);
+    assert_eq!(c.gains.mpc_xy_p, 0.95);
+    assert_eq!(c.hte.thr_range, 0.5);
+    assert_eq!(c.hover_thrust, Vehicle::qball2().hover_w2());
+    let mut out = ArcPx4Config::default();
+    let mut v = qball2();
+    v.mass = -1.0;
+    unsafe {
+        assert_eq!(arc_px4_config_default(&v, &mut out), ARC_ERR_INVALID);
+        assert_eq!(out, ArcPx4Config::default(), "nothing written");
+        assert_eq!(
+            arc_px4_config_default(core::ptr::null(), &mut out),
+            ARC_ERR_NULL
+        );
+        assert_eq!(
+            arc_px4_config_default(&qball2(), core::ptr::null_mut()),
+            ARC_ERR_NULL
+        );
+    }
+}
+
+#[test]
+fn px4_structs_follow_the_core_tables_and_round_trip() {
+    for (c, params, n) in [
+        ("ArcPx4Gains", ctl::Px4Gains::PARAMS, PX4_GAINS_N),
+        ("ArcPx4HteParams", ctl::HteParams::PARAMS, PX4_HTE_N),
+    ] {
+        let fields = header_doubles(c);
+        let table: Vec<&str> = params.iter().map(|p| p.field).collect();
+        assert_eq!(fields.len(), n, "{c}");
+        assert_eq!(fields[..], table[..n], "{c} mirrors its table");
+        assert_eq!(n, table.len(), "{c}: every row of this ABI version");
+    }
+    let mut g = ctl::Px4Gains::default();
+    let v: Vec<f64> = (0..PX4_GAINS_N).map(|i| 1.0 + i as f64).collect();
+    g.set_values(&v);
+    let cg = ArcPx4Gains::from_core(&g);
+    assert_eq!((cg.mpc_xy_p, cg.ref_yaw_accel), (1.0, PX4_GAINS_N as f64));
+    assert_eq!(cg.to_core(), g);
+    let mut h = ctl::HteParams::default();
+    let v: Vec<f64> = (0..PX4_HTE_N).map(|i| 0.5 + i as f64).collect();
+    h.set_values(&v);
+    let ch = ArcPx4HteParams::from_core(&h);
+    assert_eq!((ch.ht_noise, ch.valid_time), (0.5, 8.5));
+    assert_eq!(ch.to_core(), h);
+    for (name, code) in [
+        ("GROUNDED", ARC_HTE_GROUNDED),
+        ("NO_ACCELERATION", ARC_HTE_NO_ACCELERATION),
+        ("FUSED", ARC_HTE_FUSED),
+        ("REJECTED", ARC_HTE_REJECTED),
+    ] {
+        let define = format!("#define ARC_HTE_{name} {code}\n");
+        assert!(HEADER.contains(&define), "{define}");
+    }
+}
+
+#[test]
+fn px4_init_checks_its_pointers_the_size_and_the_configuration() {
+    let cfg = default_px4_config();
+    let size = arc_px4_size();
+    let mut mem = block(size);
+    let base = mem.as_mut_ptr().cast::<u8>();
+    let mut h = core::ptr::null_mut();
+    unsafe {
+        assert_eq!(
+            arc_px4_init(core::ptr::null_mut(), size, &cfg, &mut h),
+            ARC_ERR_NULL
+        );
+        assert_eq!(
+            arc_px4_init(base.cast(), size, core::ptr::null(), &mut h),
+            ARC_ERR_NULL
+        );
+        assert_eq!(
+            arc_px4_init(base.cast(), size, &cfg, core::ptr::null_mut()),
+            ARC_ERR_NULL
+        );
+        assert_eq!(
+            arc_px4_init(base.add(4).cast(), size, &cfg, &mut h),
+            ARC_ERR_MISALIGNED
+        );
+        assert_eq!(
+            arc_px4_init(base.cast(), size - 1, &cfg, &mut h),
+            ARC_ERR_TOO_SMALL
+        );
+        let mut raw = block(size_of::<ArcPx4Config>() + 8);
+        let p = raw.as_mut_ptr().cast::<u8>().add(1).cast::<ArcPx4Config>();
+        p.write_unaligned(cfg);
+        assert_eq!(
+            arc_px4_init(base.cast(), size, p, &mut h),
+            ARC_ERR_MISALIGNED
+        );
+        assert!(h.is_null(), "no handle on error");
+    }
+    // A good instance, then configurations the core refuses: each is refused here without a
+    // panic, and unseats the instance the block held.
+    let h = px4(&mut mem, &cfg);
+    let (m, r) = hover_input();
+    let mut w = ArcCommands::default();
+    let mut bad = [cfg; 9];
+    bad[0].gains.mpc_xy_p = f64::NAN;
+    bad[1].gains.mpc_thr_min = bad[1].gains.mpc_thr_max;
+    bad[2].hover_thrust = 1.0;
+    bad[3].hte.thr_range = 0.0;
+    bad[4].theta_nominal[2] = 0.0;
+    bad[5].g = 1e300;
+    bad[6].safety.land_detector = 2;
+    bad[7].safety.reserved = 1;
+    bad[8].gains.mc_rollrate_p = 1e200;
+    for c in bad {
+        unsafe {
+            assert_eq!(
+                arc_px4_step(h, &m, core::ptr::null(), &r, 1e-3, &mut w),
+                ARC_OK
+            );
+            let mut h2 = core::ptr::null_mut();
+            let code = arc_px4_init(mem.as_mut_ptr().cast(), mem.len() * 8, &c, &mut h2);
+            assert_eq!(code, ARC_ERR_INVALID, "{c:?}");
+            assert!(h2.is_null());
+            assert_eq!(
+                arc_px4_step(h, &m, core::ptr::null(), &r, 1e-3, &mut w),
+                ARC_ERR_NOT_INITIALIZED
+            );
+        }
+        assert_eq!(px4(&mut mem, &cfg), h);
+    }
+}
+
+#[test]
+fn px4_handles_of_other_kinds_and_bad_pointers_are_refused_before_anything_is_done() {
+    let (m, r) = hover_input();
+    let sentinel = ArcCommands { w: [-7.0; 4] };
+    let mut w = sentinel;
+    let mut st = ArcPx4Status::default();
+    let mut cfg = ArcPx4Config::default();
+    let accel = [0.0; 3];
+    // Never initialised, an ARC controller's handle, null, misaligned.
+    let mut raw = block(arc_px4_size());
+    let fresh = raw.as_mut_ptr().cast::<ArcPx4Controller>();
+    let mut cmem = block(arc_controller_size().max(arc_px4_size()));
+    let arc = controller(&mut cmem).cast::<ArcPx4Controller>();
+    let odd = unsafe {
+        raw.as_mut_ptr()
+            .cast::<u8>()
+            .add(4)
+            .cast::<ArcPx4Controller>()
+    };
+    for (h, want) in [
+        (fresh, ARC_ERR_NOT_INITIALIZED),
+        (arc, ARC_ERR_NOT_INITIALIZED),
+        (core::ptr::null_mut(), ARC_ERR_NULL),
+        (odd, ARC_ERR_MISALIGNED),
+    ] {
+        unsafe {
+            assert_eq!(arc_px4_step(h, &m, accel.as_ptr(), &r, 1e-3, &mut w), want);
+            assert_eq!(arc_px4_status(h, &mut st), want);
+            assert_eq!(arc_px4_config(h, &mut cfg), want);
+            assert_eq!(arc_px4_reset(h), want);
+        }
+    }
+    // A good handle with bad argument pointers.
+    let mut mem = block(arc_px4_size());
+    let h = px4(&mut mem, &default_px4_config());
+    let mut before = ArcPx4Status::default();
+    let mut after = ArcPx4Status::default();
+    unsafe {
+        assert_eq!(arc_px4_status(h, &mut before), ARC_OK);
+        let null_m: *const ArcMeasurement = core::ptr::null();
+        assert_eq!(
+            arc_px4_step(h, null_m, accel.as_ptr(), &r, 1e-3, &mut w),
+            ARC_ERR_NULL
+        );
+        assert_eq!(
+            arc_px4_step(h, &m, accel.as_ptr(), core::ptr::null(), 1e-3, &mut w),
+            ARC_ERR_NULL
+        );
+        assert_eq!(
+            arc_px4_step(h, &m, accel.as_ptr(), &r, 1e-3, core::ptr::null_mut()),
+            ARC_ERR_NULL
+        );
+        let mut rawa = block(4 * 8);
+        let pa = rawa.as_mut_ptr().cast::<u8>().add(3).cast::<f64>();
+        assert_eq!(
+            arc_px4_step(h, &m, pa, &r, 1e-3, &mut w),
+            ARC_ERR_MISALIGNED
+        );
+        let mut rawo = block(size_of::<ArcCommands>() + 8);
+        let po = rawo.as_mut_ptr().cast::<u8>().add(2).cast::<ArcCommands>();
+        assert_eq!(
+            arc_px4_step(h, &m, accel.as_ptr(), &r, 1e-3, po),
+            ARC_ERR_MISALIGNED
+        );
+        assert_eq!(arc_px4_status(h, core::ptr::null_mut()), ARC_ERR_NULL);
+        assert_eq!(arc_px4_config(h, core::ptr::null_mut()), ARC_ERR_NULL);
+        assert_eq!(arc_px4_status(h, &mut after), ARC_OK);
+        // An unusable dt is the core's rejection: the held command, ARC_INPUT_REJECTED.
+        assert_eq!(
+            arc_px4_step(h, &m, accel.as_ptr(), &r, f64::NAN, &mut w),
+            ARC_INPUT_REJECTED
+        );
+        assert_eq!(w.w, [0.0; 4]);
+    }
+    assert_eq!(before, after, "controller untouched by the refused calls");
+    assert_eq!(cfg, ArcPx4Config::default(), "never written");
+}
+
+/// The paper's scenario (payload at `steps / 2`) with the PX4 baseline: through the Rust API,
+/// with the plant's true acceleration (the mean over the last period, as arc-core's simulator
+/// gives it), and the same inputs through the C ABI, `accel` replaced by `feed(k, a)` for both
+/// (None: NULL for the C ABI, NaN for the core). Returns both status after every period.
+fn fly_px4_both(
+    steps: usize,
+    feed: impl Fn(usize, [f64; 3]) -> Option<[f64; 3]>,
+) -> Vec<(ArcPx4Status, ctl::Px4Status)> {
+    let mut mem = block(arc_px4_size());
+    let h = px4(&mut mem, &default_px4_config());
+    let v = Vehicle::qball2();
+    let mut plant = Plant::new(v, 1).unwrap();
+    let mut ctrl = ctl::Px4Controller::for_vehicle(&v).unwrap();
+    let flat = CoreProfile::constant(0.0).unwrap();
+    let mut z = flat;
+    z.push(Setpoint::Step { at: 1.0, to: 1.0 }).unwrap();
+    let mut reference = ReferenceGenerator::new([flat, flat, z, flat], 4.0, 1e-3).unwrap();
+    let mut s = [0.0; 12];
+    let mut prev_v = [0.0; 3];
+    let mut out = Vec::new();
+    for k in 0..steps {
+        if k == steps / 2 {
+            plant.attach(Payload::new(0.4, [0.0; 3]).unwrap());
+        }
+        let vel = [s[3], s[4], s[5]];
+        let a = [0, 1, 2].map(|i| (vel[i] - prev_v[i]) / 1e-3);
+        prev_v = vel;
+        let fed = feed(k, a);
+        let m = Measurement::from_state(&s).with_acceleration(fed.unwrap_or([f64::NAN; 3]));
+        let r = reference.sample();
+        let wr = ctrl.step(&m, &r, 1e-3);
+        let cm = ArcMeasurement {
+            position: m.position,
+            velocity: m.velocity,
+            euler: m.euler,
+            body_rates: m.body_rates,
+        };
+        let cr = ArcReference::from_core(&r);
+        let ap = fed.as_ref().map_or(core::ptr::null(), |a| a.as_ptr());
+        let mut w = ArcCommands::default();
+        let mut st = ArcPx4Status::default();
+        unsafe {
+            assert_eq!(arc_px4_step(h, &cm, ap, &cr, 1e-3, &mut w), ARC_OK);
+            assert_eq!(arc_px4_status(h, &mut st), ARC_OK);
+        }
+        assert_eq!(w.w.map(f64::to_bits), wr.map(f64::to_bits), "period {k}");
+        out.push((st, *ctrl.status()));
+        s = plant.step(&s, &wr, 1e-3).unwrap();
+        reference.advance();
+    }
+    out
+}
+
+#[test]
+fn px4_step_through_the_c_abi_is_the_core_step_bit_for_bit() {
+    let n = 12_000;
+    let flown = fly_px4_both(n, |_, a| Some(a));
+    for (c, core) in &flown {
+        assert_eq!(*c, ArcPx4Status::from_core(core));
+    }
+    let (last, core) = flown[n - 1];
+    assert_eq!(last.hte_hover_thrust, core.hte.hover_thrust);
+    // The estimator fused and followed the payload: the QBall2 hovers at 0.354, at 0.435 with
+    // the 0.4 kg.
+    assert!(flown.iter().any(|(c, _)| c.hte_state == ARC_HTE_FUSED));
+    assert!(last.hte_hover_thrust > 0.39, "{}", last.hte_hover_thrust);
+    assert!(last.hte_variance > 0.0 && last.hte_variance < 0.01);
+}
+
+#[test]
+fn px4_without_an_acceleration_freezes_the_estimator() {
+    // Airborne with the acceleration until 3 s, then none (NULL through the C ABI, NaN for the
+    // core): the estimate stays where it was, is not valid, and says why.
+    let n = 9_000;
+    let cut = 3_000;
+    let flown = fly_px4_both(n, |k, a| (k < cut).then_some(a));
+    let (at_cut, _) = flown[cut - 1];
+    assert!(flown[..cut]
+        .iter()
+        .any(|(c, _)| c.hte_state == ARC_HTE_FUSED));
+    for (c, core) in &flown[cut..] {
+        assert_eq!(*c, ArcPx4Status::from_core(core));
+        assert_eq!(c.hte_state, ARC_HTE_NO_ACCELERATION);
+        assert_eq!(c.hte_valid, 0);
+        assert_eq!(
+            c.hte_hover_thrust.to_bits(),
+            at_cut.hte_hover_thrust.to_bits()
+        );
+        assert_eq!(c.hte_variance.to_bits(), at_cut.hte_variance.to_bits());
+    }
+    // A NaN vertical component through the C ABI freezes it the same way.
+    let nan = fly_px4_both(n, |k, a| {
+        Some(if k < cut { a } else { [0.0, 0.0, f64::NAN] })
+    });
+    for ((a, _), (b, _)) in flown.iter().zip(&nan) {
+        assert_eq!(a, b);
+    }
+}
+
+#[test]
+fn px4_reset_config_and_a_stray_write_are_handled_like_the_controller_s() {
+    let mut cfg = default_px4_config();
+    // A value found nowhere else in the instance.
+    cfg.gains.mpc_veld_lp = 5.123_456_789;
+    let mut mem = block(arc_px4_size());
+    let h = px4(&mut mem, &cfg);
+    let (m, r) = hover_input();
+    let mut w = ArcCommands::default();
+    let mut got = ArcPx4Config::default();
+    let mut st0 = ArcPx4Status::default();
+    let mut st = ArcPx4Status::default();
+    unsafe {
+        assert_eq!(arc_px4_status(h, &mut st0), ARC_OK);
+        assert_eq!(arc_px4_config(h, &mut got), ARC_OK);
+        assert_eq!(got, cfg);
+        for _ in 0..10 {
+            assert_eq!(
+                arc_px4_step(h, &m, [0.0; 3].as_ptr(), &r, 1e-3, &mut w),
+                ARC_OK
+            );
+        }
+        assert_eq!(arc_px4_reset(h), ARC_OK);
+        assert_eq!(arc_px4_status(h, &mut st), ARC_OK);
+        assert_eq!(st, st0, "back to the initial state");
+        // One bit of that gain flipped in place.
+        let words = mem.as_mut_ptr();
+        let n = arc_px4_size() / 8;
+        let at = (2..n)
+            .find(|&i| f64::from_bits(*words.add(i)) == cfg.gains.mpc_veld_lp)
+            .unwrap_or(0);
+        assert!(at >= 2, "the gain in the body");
+        *words.add(at) ^= 1;
+        assert_eq!(
+            arc_px4_step(h, &m, core::ptr::null(), &r, 1e-3, &mut w),
+            ARC_ERR_NOT_INITIALIZED
+        );
+        assert_eq!(arc_px4_status(h, &mut st), ARC_ERR_NOT_INITIALIZED);
+        *words.add(at) ^= 1;
+        assert_eq!(
+            arc_px4_step(h, &m, core::ptr::null(), &r, 1e-3, &mut w),
+            ARC_OK
+        );
+    }
+}

@@ -350,3 +350,206 @@ pub struct ArcPlant {
 pub struct ArcReferenceGenerator {
     _opaque: [u8; 0],
 }
+
+/// The PX4-structured baseline's loops (arc-core's `Px4Gains` table, PX4's parameter names in
+/// lower case, in table order; docs/derivation.md §18). Get the defaults from
+/// `arc_px4_config_default`.
+#[repr(C)]
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct ArcPx4Gains {
+    /// Horizontal position P gain (1/s): MPC_XY_P.
+    pub mpc_xy_p: f64,
+    /// Vertical position P gain (1/s): MPC_Z_P.
+    pub mpc_z_p: f64,
+    /// Horizontal velocity P gain (m/s² per m/s): MPC_XY_VEL_P_ACC.
+    pub mpc_xy_vel_p_acc: f64,
+    /// Horizontal velocity I gain (m/s² per m): MPC_XY_VEL_I_ACC.
+    pub mpc_xy_vel_i_acc: f64,
+    /// Horizontal velocity D gain (m/s² per m/s²): MPC_XY_VEL_D_ACC.
+    pub mpc_xy_vel_d_acc: f64,
+    /// Vertical velocity P gain (m/s² per m/s): MPC_Z_VEL_P_ACC.
+    pub mpc_z_vel_p_acc: f64,
+    /// Vertical velocity I gain (m/s² per m): MPC_Z_VEL_I_ACC.
+    pub mpc_z_vel_i_acc: f64,
+    /// Vertical velocity D gain (m/s² per m/s²): MPC_Z_VEL_D_ACC.
+    pub mpc_z_vel_d_acc: f64,
+    /// Largest horizontal speed setpoint (m/s): MPC_XY_VEL_MAX.
+    pub mpc_xy_vel_max: f64,
+    /// Largest climb rate setpoint (m/s): MPC_Z_VEL_MAX_UP.
+    pub mpc_z_vel_max_up: f64,
+    /// Largest descent rate setpoint (m/s): MPC_Z_VEL_MAX_DN.
+    pub mpc_z_vel_max_dn: f64,
+    /// Largest tilt (rad): MPC_TILTMAX_AIR, 45°.
+    pub mpc_tiltmax_air: f64,
+    /// Least collective thrust (normalised): MPC_THR_MIN.
+    pub mpc_thr_min: f64,
+    /// Largest collective thrust (normalised): MPC_THR_MAX.
+    pub mpc_thr_max: f64,
+    /// Horizontal thrust margin kept from the vertical priority (normalised):
+    /// MPC_THR_XY_MARG.
+    pub mpc_thr_xy_marg: f64,
+    /// Cut-off of the velocity derivative's low-pass (Hz): MPC_VELD_LP.
+    pub mpc_veld_lp: f64,
+    /// Roll attitude P gain (1/s): MC_ROLL_P.
+    pub mc_roll_p: f64,
+    /// Pitch attitude P gain (1/s): MC_PITCH_P.
+    pub mc_pitch_p: f64,
+    /// Yaw attitude P gain (1/s): MC_YAW_P.
+    pub mc_yaw_p: f64,
+    /// Weight of yaw against tilt in the attitude error: MC_YAW_WEIGHT.
+    pub mc_yaw_weight: f64,
+    /// Largest roll rate setpoint (rad/s): MC_ROLLRATE_MAX, 220°/s.
+    pub mc_rollrate_max: f64,
+    /// Largest pitch rate setpoint (rad/s): MC_PITCHRATE_MAX, 220°/s.
+    pub mc_pitchrate_max: f64,
+    /// Largest yaw rate setpoint (rad/s): MC_YAWRATE_MAX, 200°/s.
+    pub mc_yawrate_max: f64,
+    /// Roll rate P gain (normalised torque per rad/s): MC_ROLLRATE_P.
+    pub mc_rollrate_p: f64,
+    /// Roll rate I gain: MC_ROLLRATE_I.
+    pub mc_rollrate_i: f64,
+    /// Roll rate D gain: MC_ROLLRATE_D.
+    pub mc_rollrate_d: f64,
+    /// Roll rate feed-forward: MC_ROLLRATE_FF.
+    pub mc_rollrate_ff: f64,
+    /// Roll rate overall gain: MC_ROLLRATE_K.
+    pub mc_rollrate_k: f64,
+    /// Largest |roll rate integral| (normalised torque): MC_RR_INT_LIM.
+    pub mc_rr_int_lim: f64,
+    /// Pitch rate P gain: MC_PITCHRATE_P.
+    pub mc_pitchrate_p: f64,
+    /// Pitch rate I gain: MC_PITCHRATE_I.
+    pub mc_pitchrate_i: f64,
+    /// Pitch rate D gain: MC_PITCHRATE_D.
+    pub mc_pitchrate_d: f64,
+    /// Pitch rate feed-forward: MC_PITCHRATE_FF.
+    pub mc_pitchrate_ff: f64,
+    /// Pitch rate overall gain: MC_PITCHRATE_K.
+    pub mc_pitchrate_k: f64,
+    /// Largest |pitch rate integral|: MC_PR_INT_LIM.
+    pub mc_pr_int_lim: f64,
+    /// Yaw rate P gain: MC_YAWRATE_P.
+    pub mc_yawrate_p: f64,
+    /// Yaw rate I gain: MC_YAWRATE_I.
+    pub mc_yawrate_i: f64,
+    /// Yaw rate D gain: MC_YAWRATE_D.
+    pub mc_yawrate_d: f64,
+    /// Yaw rate feed-forward: MC_YAWRATE_FF.
+    pub mc_yawrate_ff: f64,
+    /// Yaw rate overall gain: MC_YAWRATE_K.
+    pub mc_yawrate_k: f64,
+    /// Largest |yaw rate integral|: MC_YR_INT_LIM.
+    pub mc_yr_int_lim: f64,
+    /// Cut-off of the angular acceleration's low-pass for the D terms (Hz):
+    /// IMU_DGYRO_CUTOFF.
+    pub imu_dgyro_cutoff: f64,
+    /// Angular acceleration of one unit of normalised roll torque on the airframe PX4's
+    /// rate gains are tuned for (rad/s²): the x500, 2·8.55 N·0.174 m / 0.0217 kg m².
+    pub ref_roll_accel: f64,
+    /// The same about pitch (rad/s²).
+    pub ref_pitch_accel: f64,
+    /// The same about yaw (rad/s²): 2·0.016 m·8.55 N / 0.04 kg m².
+    pub ref_yaw_accel: f64,
+}
+
+/// The hover-thrust estimator's parameters (arc-core's `HteParams` table, PX4's `HTE_*`).
+#[repr(C)]
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct ArcPx4HteParams {
+    /// Process noise of the hover thrust (1/s): HTE_HT_NOISE (PX4's range up to 1).
+    pub ht_noise: f64,
+    /// Initial standard deviation of the hover thrust: HTE_HT_ERR_INIT (at most 1).
+    pub ht_err_init: f64,
+    /// Innovation gate (σ): HTE_ACC_GATE.
+    pub acc_gate: f64,
+    /// Vertical speed beyond which the measurement noise grows (m/s): HTE_VZ_THR.
+    pub vz_thr: f64,
+    /// Horizontal speed beyond which the measurement noise grows (m/s): HTE_VXY_THR.
+    pub vxy_thr: f64,
+    /// Half-width of the hover thrust's bounds around mpc_thr_hover: HTE_THR_RANGE (PX4's
+    /// default 0.2).
+    pub thr_range: f64,
+    /// Fusion period (s): the means of a_z and thrust over it are fused.
+    pub period: f64,
+    /// Height above the ground the vehicle must once reach to count as airborne (m). PX4
+    /// waits for 1 m of range-finder distance; the flights here climb to 1 m.
+    pub in_air_height: f64,
+    /// How long the estimate must look valid before it feeds the velocity loop (s): PX4's
+    /// 2 s hysteresis.
+    pub valid_time: f64,
+}
+
+/// Everything a PX4 baseline is built from (arc-core's `Px4Config`). Besides each field's own
+/// range, the whole must pass the finite-command proof, or it is refused (`ARC_ERR_INVALID`).
+#[repr(C)]
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct ArcPx4Config {
+    /// The loops' gains and limits.
+    pub gains: ArcPx4Gains,
+    /// The hover-thrust estimator.
+    pub hte: ArcPx4HteParams,
+    /// Initial hover thrust (normalised thrust, the mean of w²): MPC_THR_HOVER, m g / (4 cT) of
+    /// the model vehicle, in (0, 1).
+    pub hover_thrust: f64,
+    /// The model's θ = [cT/m, cT d/Ixx, cT d/Iyy, cQ/Izz], each > 0: θ2..θ4 turn angular
+    /// accelerations into virtual inputs, θ1 scales nothing but the failsafe descent.
+    pub theta_nominal: [f64; 4],
+    /// Gravity used by the laws (m/s²), > 0.
+    pub g: f64,
+    /// The failsafe supervisor and the land detector, as for ARC.
+    pub safety: ArcSafety,
+}
+
+/// A snapshot of the PX4 baseline's last period (arc-core's `Px4Status`).
+#[repr(C)]
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct ArcPx4Status {
+    /// Errors [z − z_d, ż − ż_d, e_x, p, e_y, q, e_z, ψ̇_d − r]: e the attitude error (rad,
+    /// body frame), p, q, r the body rates.
+    pub errors: [f64; 8],
+    /// Desired roll and pitch (rad).
+    pub desired_tilt: [f64; 2],
+    /// Velocity setpoint (m/s).
+    pub vel_sp: [f64; 3],
+    /// Acceleration setpoint (m/s²).
+    pub acc_sp: [f64; 3],
+    /// Thrust vector (normalised, world frame).
+    pub thrust: [f64; 3],
+    /// Body-rate setpoint (rad/s).
+    pub rate_sp: [f64; 3],
+    /// Rate loop output (PX4's normalised torque).
+    pub torque: [f64; 3],
+    /// Hover thrust the velocity loop uses (normalised).
+    pub hover_thrust: f64,
+    /// The hover-thrust estimator's estimate T_h (normalised).
+    pub hte_hover_thrust: f64,
+    /// Its variance P.
+    pub hte_variance: f64,
+    /// The last innovation (m/s²).
+    pub hte_innovation: f64,
+    /// The last innovation variance.
+    pub hte_innovation_var: f64,
+    /// The last test ratio (≥ 1: gated out).
+    pub hte_test_ratio: f64,
+    /// The measurement noise R ((m/s²)²).
+    pub hte_accel_var: f64,
+    /// Virtual inputs asked for (w² units).
+    pub u: [f64; 4],
+    /// Virtual inputs realised after saturation.
+    pub u_applied: [f64; 4],
+    /// Rotor commands sent.
+    pub w: [f64; 4],
+    /// `ARC_FLAG_*` bits.
+    pub flags: u32,
+    /// 1 if the estimate is valid (and feeds the velocity loop), else 0.
+    pub hte_valid: u32,
+    /// What the estimator did this period: `ARC_HTE_*`.
+    pub hte_state: u32,
+    /// Always 0.
+    pub reserved: u32,
+}
+
+/// A PX4-structured baseline controller in caller memory (opaque).
+pub struct ArcPx4Controller {
+    _opaque: [u8; 0],
+}
