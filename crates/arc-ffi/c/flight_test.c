@@ -21,6 +21,12 @@
  * estimator's output does not feed the controller: the digest stays the paper flight's.
  * MODE "flight" only flies (for callgrind).
  *
+ * Then (MODE "all") the same scenario flown by the PX4-structured baseline (arc_px4_*), its
+ * hover-thrust estimator given the plant's true acceleration as the mean over the period that
+ * ends now (zero in the first), as crates/arc-firmware does with --px4: its digest ("px4
+ * digest") must equal `arc-firmware --px4`'s, and its step runs on a painted stack of its own
+ * ("px4 stack"). MODE "px4" only flies that (for callgrind and the ARM instruction count).
+ *
  * The last line is "N passed, M failed"; the exit status is 0 only if nothing failed.
  */
 #define _GNU_SOURCE
@@ -74,6 +80,7 @@ typedef struct {
     _Alignas(ARC_STORAGE_ALIGN) unsigned char plant[ARC_PLANT_STORAGE];
     _Alignas(ARC_STORAGE_ALIGN) unsigned char reference[ARC_REFERENCE_STORAGE];
     _Alignas(ARC_STORAGE_ALIGN) unsigned char estimator[ARC_ESTIMATOR_STORAGE];
+    _Alignas(ARC_STORAGE_ALIGN) unsigned char px4[ARC_PX4_STORAGE];
 } instance_memory;
 
 /* ---- The controller step and the estimator on painted stacks of their own ---------------- */
@@ -91,7 +98,7 @@ typedef struct {
     uintptr_t frame; /* address of a local in the frame of the measured calls' caller */
 } painted;
 
-static painted step_stack, estimator_stack;
+static painted step_stack, estimator_stack, px4_stack;
 static ucontext_t main_ctx;
 static painted *entering; /* the coroutine being switched to */
 
@@ -157,6 +164,36 @@ static int painted_step(ArcController *c, const ArcMeasurement *m, const ArcRefe
     return call.rc;
 }
 
+static struct {
+    ArcPx4Controller *c;
+    const ArcMeasurement *m;
+    const double *accel;
+    const ArcReference *r;
+    double dt;
+    ArcCommands *out;
+    int rc;
+} px4_call;
+
+static void px4_step_call(void *unused) {
+    (void)unused;
+    volatile int here = 0;
+    px4_stack.frame = (uintptr_t)&here;
+    px4_call.rc = arc_px4_step(px4_call.c, px4_call.m, px4_call.accel, px4_call.r, px4_call.dt,
+                               px4_call.out);
+}
+
+static int painted_px4_step(ArcPx4Controller *c, const ArcMeasurement *m, const double *accel,
+                            const ArcReference *r, double dt, ArcCommands *out) {
+    px4_call.c = c;
+    px4_call.m = m;
+    px4_call.accel = accel;
+    px4_call.r = r;
+    px4_call.dt = dt;
+    px4_call.out = out;
+    run_painted(&px4_stack, px4_step_call, NULL);
+    return px4_call.rc;
+}
+
 /* One period of the estimator as sensed firmware runs it: predict, correct if a frame came. */
 typedef struct {
     ArcEstimator *e;
@@ -192,6 +229,7 @@ typedef struct {
     double theta_hat[4];
     int error;     /* first unexpected result code, 0 if none */
     ArcEstimate estimate; /* the estimator's counters after the flight (painted only) */
+    ArcPx4Status px4;     /* the PX4 baseline's status after the flight (fly_px4 only) */
 } flight;
 
 __attribute__((noinline)) static void fly(flight *f) {
@@ -286,6 +324,81 @@ __attribute__((noinline)) static void fly(flight *f) {
     } else {
         f->error = -101;
     }
+    free(mem);
+}
+
+/* The same scenario flown by the PX4 baseline, its estimator fed the true acceleration. */
+__attribute__((noinline)) static void fly_px4(flight *f) {
+    instance_memory *mem = aligned_alloc(ARC_STORAGE_ALIGN, sizeof *mem);
+    if (!mem) {
+        f->error = -100;
+        return;
+    }
+    ArcVehicle vehicle;
+    ArcPx4Config config;
+    ArcProfiles profiles;
+    memset(&profiles, 0, sizeof profiles);
+    profiles.z.count = 1;
+    profiles.z.items[0].kind = ARC_SETPOINT_STEP;
+    profiles.z.items[0].at = 1.0;
+    profiles.z.items[0].to = 1.0;
+    ArcPx4Controller *c = NULL;
+    ArcPlant *p = NULL;
+    ArcReferenceGenerator *g = NULL;
+    int rc = arc_vehicle_qball2(&vehicle);
+    if (rc == ARC_OK) rc = arc_px4_config_default(&vehicle, &config);
+    if (rc == ARC_OK) rc = arc_px4_init(mem->px4, sizeof mem->px4, &config, &c);
+    if (rc == ARC_OK) rc = arc_plant_init(mem->plant, sizeof mem->plant, &vehicle, 1, &p);
+    if (rc == ARC_OK)
+        rc = arc_reference_init(mem->reference, sizeof mem->reference, &profiles, 4.0, 1e-3, &g);
+    f->error = rc;
+    if (rc != ARC_OK) {
+        free(mem);
+        return;
+    }
+    const double dt = 1e-3;
+    ArcState s;
+    memset(&s, 0, sizeof s);
+    fnv1a h;
+    fnv_init(&h);
+    f->flown = 0;
+    f->rejected = 0;
+    double prev_v[3] = {0.0, 0.0, 0.0};
+    for (long k = 0; k < f->steps; k++) {
+        if (k == f->payload_step) {
+            rc = arc_plant_attach_payload(p, 0.4, 0.0, 0.0, 0.0);
+            if (rc != ARC_OK) break;
+        }
+        ArcReference r;
+        ArcMeasurement m;
+        ArcCommands w;
+        double accel[3];
+        for (int i = 0; i < 3; i++) {
+            accel[i] = (s.s[3 + i] - prev_v[i]) / dt;
+            prev_v[i] = s.s[3 + i];
+        }
+        rc = arc_reference_sample(g, &r);
+        if (rc == ARC_OK) rc = arc_measurement_from_state(&s, &m);
+        if (rc != ARC_OK) break;
+        rc = f->painted ? painted_px4_step(c, &m, accel, &r, dt, &w)
+                        : arc_px4_step(c, &m, accel, &r, dt, &w);
+        if (rc == ARC_INPUT_REJECTED) {
+            f->rejected++;
+        } else if (rc != ARC_OK) {
+            break;
+        }
+        fnv_doubles(&h, s.s, 12);
+        fnv_doubles(&h, w.w, 4);
+        f->flown = k + 1;
+        rc = arc_plant_step(p, &s, &w, dt, &s);
+        if (rc == ARC_OK) rc = arc_reference_advance(g);
+        if (rc != ARC_OK) break;
+    }
+    if (rc != ARC_INPUT_REJECTED) f->error = rc;
+    fnv_doubles(&h, s.s, 12);
+    f->digest = h.h;
+    memcpy(f->state, s.s, sizeof f->state);
+    if (arc_px4_status(c, &f->px4) != ARC_OK) f->error = -101;
     free(mem);
 }
 
@@ -444,17 +557,75 @@ static void check_estimator(void) {
     printf("estimator: %zu bytes (align %zu)\n", arc_estimator_size(), arc_estimator_align());
 }
 
+/* The PX4 baseline's functions: the same conventions as the controller's. */
+static void check_px4(void) {
+    static _Alignas(ARC_STORAGE_ALIGN) unsigned char mem[ARC_PX4_STORAGE + 16];
+    ArcVehicle v;
+    ArcPx4Config cfg;
+    ArcPx4Controller *c = NULL;
+    CHECK(arc_px4_size() <= ARC_PX4_STORAGE, "%zu", arc_px4_size());
+    CHECK(ARC_STORAGE_ALIGN % arc_px4_align() == 0, "%zu", arc_px4_align());
+    CHECK(arc_vehicle_qball2(&v) == ARC_OK, "");
+    CHECK(arc_px4_config_default(&v, &cfg) == ARC_OK, "");
+    CHECK(cfg.gains.mpc_z_vel_p_acc == 4.0 && cfg.hte.thr_range == 0.5, "PX4's defaults");
+    CHECK(arc_px4_init(NULL, sizeof mem, &cfg, &c) == ARC_ERR_NULL, "");
+    CHECK(arc_px4_init(mem, sizeof mem, NULL, &c) == ARC_ERR_NULL, "");
+    CHECK(arc_px4_init(mem + 4, sizeof mem - 4, &cfg, &c) == ARC_ERR_MISALIGNED, "");
+    CHECK(arc_px4_init(mem, arc_px4_size() - 1, &cfg, &c) == ARC_ERR_TOO_SMALL, "");
+    ArcPx4Config bad = cfg;
+    bad.gains.mpc_thr_min = bad.gains.mpc_thr_max;
+    CHECK(arc_px4_init(mem, sizeof mem, &bad, &c) == ARC_ERR_INVALID, "");
+    CHECK(c == NULL, "no handle on error");
+
+    ArcMeasurement m;
+    ArcReference r;
+    ArcCommands w;
+    ArcPx4Status st;
+    memset(&m, 0, sizeof m);
+    memset(&r, 0, sizeof r);
+    m.position[2] = 1.0;
+    r.z[0] = 1.0;
+    double accel[4] = {0.0, 0.0, 0.0, 0.0};
+    CHECK(arc_px4_step((ArcPx4Controller *)mem, &m, accel, &r, 1e-3, &w) ==
+              ARC_ERR_NOT_INITIALIZED, "");
+    CHECK(arc_px4_init(mem, sizeof mem, &cfg, &c) == ARC_OK && c == (void *)mem, "");
+    CHECK(arc_px4_step(c, &m, accel, &r, 1e-3, &w) == ARC_OK, "");
+    CHECK(arc_px4_step(c, &m, NULL, &r, 1e-3, &w) == ARC_OK, "no acceleration");
+    CHECK(arc_px4_status(c, &st) == ARC_OK && st.hte_state == ARC_HTE_NO_ACCELERATION, "%u",
+          st.hte_state);
+    CHECK(arc_px4_step(c, &m, (const double *)((unsigned char *)accel + 2), &r, 1e-3, &w) ==
+              ARC_ERR_MISALIGNED, "");
+    CHECK(arc_px4_step(c, &m, accel, &r, NAN, &w) == ARC_INPUT_REJECTED, "");
+    CHECK(arc_px4_step(c, NULL, accel, &r, 1e-3, &w) == ARC_ERR_NULL, "");
+    CHECK(arc_px4_config(c, &bad) == ARC_OK && bad.hover_thrust == cfg.hover_thrust, "");
+    CHECK(arc_px4_reset(c) == ARC_OK, "");
+    CHECK(arc_px4_status((ArcPx4Controller *)(mem + 8), &st) == ARC_ERR_NOT_INITIALIZED, "");
+    printf("px4 memory: %zu bytes (align %zu)\n", arc_px4_size(), arc_px4_align());
+}
+
 int main(int argc, char **argv) {
     double duration = argc > 1 ? atof(argv[1]) : 30.0;
     double payload_at = argc > 2 ? atof(argv[2]) : 15.0;
     const char *mode = argc > 3 ? argv[3] : "all";
     int all = strcmp(mode, "all") == 0;
-    if (!(duration >= 0.0) || !(payload_at >= 0.0) || (!all && strcmp(mode, "flight") != 0)) {
-        fprintf(stderr, "usage: flight_test [DURATION_S [PAYLOAD_AT_S [all|flight]]]\n");
+    int px4_only = strcmp(mode, "px4") == 0;
+    if (!(duration >= 0.0) || !(payload_at >= 0.0) ||
+        (!all && !px4_only && strcmp(mode, "flight") != 0)) {
+        fprintf(stderr, "usage: flight_test [DURATION_S [PAYLOAD_AT_S [all|flight|px4]]]\n");
         return 2;
     }
     long steps = lround(duration / 1e-3);
     long payload_step = lround(payload_at / 1e-3);
+    if (px4_only) {
+        flight f = {.steps = steps, .payload_step = payload_step};
+        fly_px4(&f);
+        CHECK(f.error == ARC_OK && f.flown == steps, "PX4 flight: code %d, %ld periods", f.error,
+              f.flown);
+        printf("px4 digest: %016llx\n", (unsigned long long)f.digest);
+        printf("periods flown: %ld\n", f.flown);
+        printf("C ABI test: %d passed, %d failed\n", passed, failed);
+        return failed == 0 ? 0 : 1;
+    }
 
     if (all) check_error_codes();
     if (all) check_estimator();
@@ -518,6 +689,27 @@ int main(int argc, char **argv) {
                   (unsigned long long)t[i].digest);
         }
         printf("threads: 2 instances flown concurrently gave the same digest\n");
+
+        /* The PX4 baseline on the same scenario, its step on a painted stack. */
+        check_px4();
+        paint(&px4_stack);
+        flight x = {.steps = steps, .payload_step = payload_step, .painted = 1};
+        fly_px4(&x);
+        CHECK(x.error == ARC_OK, "PX4 flight result code %d", x.error);
+        CHECK(x.flown == steps && x.rejected == 0, "PX4: flew %ld of %ld, %ld rejected", x.flown,
+              steps, x.rejected);
+        uintptr_t xtop = (uintptr_t)px4_stack.stack + sizeof px4_stack.stack;
+        size_t xtotal = stack_used_below(&px4_stack, xtop);
+        size_t xstep = stack_used_below(&px4_stack, px4_stack.frame);
+        CHECK(xtotal < sizeof px4_stack.stack - 1024, "the painted stack was nearly exhausted");
+        printf("px4 digest: %016llx\n", (unsigned long long)x.digest);
+        printf("px4 final position: [%.9f, %.9f, %.9f] m, hover thrust estimate %.9f "
+               "(variance %.3e, valid %u)\n",
+               x.state[0], x.state[1], x.state[2], x.px4.hte_hover_thrust, x.px4.hte_variance,
+               x.px4.hte_valid);
+        printf("px4 stack: arc_px4_step used at most %zu bytes below its caller's frame, over "
+               "%ld steps\n",
+               xstep, x.flown);
     }
     printf("C ABI test: %d passed, %d failed\n", passed, failed);
     return failed == 0 ? 0 : 1;
