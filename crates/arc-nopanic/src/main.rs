@@ -1,13 +1,12 @@
-//! The no-panic proof of the controller step, of the translational estimator's predict and
-//! correct and of the plant's step with a load on a cable: each function below wraps one
-//! entry point, and with the `prove` feature each carries `#[no_panic]`. no-panic makes the
+//! The no-panic proof of the controller step, of the PX4 baseline's step, of the translational
+//! estimator's predict and correct and of the plant's step with a load on a cable: each
+//! function below wraps one entry point, and with the `prove` feature each carries `#[no_panic]`. no-panic makes the
 //! link fail unless the optimiser removed every path by which the function could panic, so a
 //! successful link of this program (profile `nopanic`: release with fat LTO) proves those entry
 //! points panic-free.
 //!
-//! The C ABI's functions are wrapped through their Rust-ABI twins in `arc_ffi::controller` and
-//! `arc_ffi::estimator`: a
-//! call through an `extern "C"` function cannot unwind by construction (it aborts), so a proof
+//! The C ABI's functions are wrapped through their Rust-ABI twins in `arc_ffi::controller`,
+//! `arc_ffi::px4` and `arc_ffi::estimator`: a call through an `extern "C"` function cannot unwind by construction (it aborts), so a proof
 //! on it would prove nothing.
 //!
 //! `main` flies a short closed loop through the wrappers with inputs hidden from the optimiser
@@ -17,7 +16,7 @@ use std::hint::black_box;
 use std::mem::MaybeUninit;
 use std::ptr;
 
-use arc_core::control::ArcController;
+use arc_core::control::{ArcController, Px4Controller};
 use arc_core::plant::cable::{Cable, DEFAULT_DAMPING, DEFAULT_STIFFNESS};
 use arc_core::reference::{Profile, ReferenceGenerator, ReferenceSample, Setpoint};
 use arc_core::sensing::translational::{EstimatorConfig, TranslationalEstimator};
@@ -166,6 +165,67 @@ unsafe fn ffi_estimator_correct(e: *mut ffi::ArcEstimator, p: [f64; 3]) -> i32 {
 #[inline(never)]
 unsafe fn ffi_estimator_get(e: *mut ffi::ArcEstimator, out: *mut ffi::ArcEstimate) -> i32 {
     unsafe { ffi::estimator::get(e, out) }
+}
+
+/// `Px4Controller::step` (the PX4-structured baseline and its hover-thrust estimator).
+#[cfg_attr(feature = "prove", no_panic)]
+#[inline(never)]
+fn px4_step(c: &mut Px4Controller, m: &Measurement, r: &ReferenceSample, dt: f64) -> Commands {
+    c.step(m, r, dt)
+}
+
+/// `Px4Controller::reset`.
+#[cfg_attr(feature = "prove", no_panic)]
+#[inline(never)]
+fn px4_reset(c: &mut Px4Controller) {
+    c.reset()
+}
+
+/// `arc_px4_init`.
+#[cfg_attr(feature = "prove", no_panic)]
+#[inline(never)]
+unsafe fn ffi_px4_init(
+    mem: *mut std::ffi::c_void,
+    size: usize,
+    cfg: *const ffi::ArcPx4Config,
+    out: *mut *mut ffi::ArcPx4Controller,
+) -> i32 {
+    unsafe { ffi::px4::init(mem, size, cfg, out) }
+}
+
+/// `arc_px4_step`.
+#[cfg_attr(feature = "prove", no_panic)]
+#[inline(never)]
+unsafe fn ffi_px4_step(
+    c: *mut ffi::ArcPx4Controller,
+    m: *const ffi::ArcMeasurement,
+    accel: *const f64,
+    r: *const ffi::ArcReference,
+    dt: f64,
+    out: *mut ffi::ArcCommands,
+) -> i32 {
+    unsafe { ffi::px4::step(c, m, accel, r, dt, out) }
+}
+
+/// `arc_px4_status`.
+#[cfg_attr(feature = "prove", no_panic)]
+#[inline(never)]
+unsafe fn ffi_px4_status(c: *mut ffi::ArcPx4Controller, out: *mut ffi::ArcPx4Status) -> i32 {
+    unsafe { ffi::px4::status(c, out) }
+}
+
+/// `arc_px4_reset`.
+#[cfg_attr(feature = "prove", no_panic)]
+#[inline(never)]
+unsafe fn ffi_px4_reset(c: *mut ffi::ArcPx4Controller) -> i32 {
+    unsafe { ffi::px4::reset(c) }
+}
+
+/// `arc_px4_config`.
+#[cfg_attr(feature = "prove", no_panic)]
+#[inline(never)]
+unsafe fn ffi_px4_config(c: *mut ffi::ArcPx4Controller, out: *mut ffi::ArcPx4Config) -> i32 {
+    unsafe { ffi::px4::config(c, out) }
 }
 
 /// A block of at least `bytes` bytes, aligned to 8.
@@ -326,19 +386,96 @@ fn main() {
         }
     }
     let load_z = carrier.load().map(|l| l.position[2]).unwrap_or(f64::NAN);
+
+    // The PX4 baseline, in Rust and through the C ABI, on the same climb with the plant's
+    // acceleration (the mean over the last period), none (NULL) every 7th period.
+    let Ok(mut px) = Px4Controller::for_vehicle(&v) else {
+        return;
+    };
+    px4_reset(black_box(&mut px));
+    let mut px_cfg = ffi::ArcPx4Config::default();
+    let mut px_block = block(ffi::arc_px4_size());
+    let mut px_handle: *mut ffi::ArcPx4Controller = ptr::null_mut();
+    unsafe {
+        codes += i64::from(ffi::arc_px4_config_default(&vehicle, &mut px_cfg));
+        codes += i64::from(ffi_px4_init(
+            black_box(px_block.as_mut_ptr().cast::<std::ffi::c_void>()),
+            black_box(px_block.len() * 8),
+            &px_cfg,
+            &mut px_handle,
+        ));
+        codes += i64::from(ffi_px4_reset(px_handle));
+        codes += i64::from(ffi_px4_config(px_handle, &mut px_cfg));
+    }
+    let Ok(mut reference) = ReferenceGenerator::new([flat, flat, z, flat], 4.0, 1e-3) else {
+        return;
+    };
+    let mut sp = [0.0; 12];
+    let mut pv = [0.0; 3];
+    let mut px_status = ffi::ArcPx4Status::default();
+    for k in 0..2_000usize {
+        let r = reference.sample();
+        let vel = [sp[3], sp[4], sp[5]];
+        let a = black_box([0, 1, 2].map(|i| (vel[i] - pv[i]) / dt));
+        pv = vel;
+        let none = k % 7 == 6;
+        let m =
+            Measurement::from_state(&sp).with_acceleration(if none { [f64::NAN; 3] } else { a });
+        let w = px4_step(&mut px, black_box(&m), black_box(&r), dt);
+        let fm = ffi::ArcMeasurement {
+            position: m.position,
+            velocity: m.velocity,
+            euler: m.euler,
+            body_rates: m.body_rates,
+        };
+        let fr = ffi::ArcReference {
+            x: r.x,
+            y: r.y,
+            z: r.z,
+            psi: r.psi,
+        };
+        let ap = if none { ptr::null() } else { a.as_ptr() };
+        let mut fw = ffi::ArcCommands::default();
+        unsafe {
+            codes += i64::from(ffi_px4_step(
+                px_handle,
+                black_box(&fm),
+                black_box(ap),
+                black_box(&fr),
+                dt,
+                &mut fw,
+            ));
+            codes += i64::from(ffi_px4_status(px_handle, &mut px_status));
+        }
+        differ += u32::from(fw.w != w);
+        match plant.step(&sp, &w, dt) {
+            Ok(next) => sp = next,
+            Err(_) => break,
+        }
+        reference.advance();
+    }
     #[cfg(feature = "negative-control")]
     println!("{}", may_panic(&status.w, black_box(7)));
     println!(
         "no-panic proof linked (feature prove: {}); 2000 periods, z = {:.6} m, \
          theta_hat1 = {:.6}, estimated z = {:.6} m from {fused} frames fused, C-ABI result \
          codes summed = {codes}, periods where the C ABI and the Rust API differ = {differ}, \
-         a load on a cable lifted to z = {load_z:.6} m",
+         a load on a cable lifted to z = {load_z:.6} m; PX4 baseline z = {:.6} m, hover \
+         thrust estimate {:.6}",
         cfg!(feature = "prove"),
         s[2],
         status.theta_hat[0],
         est.position()[2],
+        sp[2],
+        px_status.hte_hover_thrust,
     );
-    if codes != 0 || differ != 0 || fused < 190 || load_z.is_nan() || load_z <= 0.0 {
+    if codes != 0
+        || differ != 0
+        || fused < 190
+        || load_z.is_nan()
+        || load_z <= 0.0
+        || !(sp[2] > 0.3 && sp[2] < 1.5)
+    {
         std::process::exit(1);
     }
 }
