@@ -30,7 +30,7 @@
 #[cfg(test)]
 extern crate std;
 
-use arc_core::control::{flags, ArcController};
+use arc_core::control::{flags, ArcController, Px4Controller};
 use arc_core::math::max;
 use arc_core::reference::{Profile, ReferenceGenerator, ReferenceSample, Setpoint};
 use arc_core::sensing::translational::{EstimatorConfig, EstimatorStatus, TranslationalEstimator};
@@ -106,6 +106,20 @@ pub struct Scenario {
     pub substeps: u32,
     /// The sensed stack, or None for the exact state as the measurement.
     pub sensing: Option<Sensed>,
+    /// The controller that flies.
+    pub law: Law,
+}
+
+/// Which controller a scenario flies (each with its defaults for the QBall2).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Law {
+    /// ARC, the paper's controller.
+    Arc,
+    /// The PX4-structured baseline (docs/derivation.md §18). Its hover-thrust estimator reads
+    /// the measurement's acceleration: with exact sensing the plant's true acceleration as the
+    /// mean over the period that ends now (zero in the first), as arc-core's simulator gives
+    /// it; with sensing, what the sensing chain hands on.
+    Px4,
 }
 
 /// What the sensors of a sensed scenario draw and what its estimator assumes.
@@ -135,6 +149,15 @@ impl Scenario {
             payload_offset: [0.0; 3],
             substeps: 1,
             sensing: None,
+            law: Law::Arc,
+        }
+    }
+
+    /// The paper's scenario flown by the PX4-structured baseline (`arc-firmware --px4`).
+    pub fn paper_px4() -> Self {
+        Self {
+            law: Law::Px4,
+            ..Self::paper()
         }
     }
 
@@ -171,8 +194,11 @@ pub struct Summary {
     pub steps: u64,
     /// State after the last period.
     pub final_state: State,
-    /// θ̂ after the last period.
+    /// θ̂ after the last period (ARC; for the PX4 baseline its model's θ, which it does not
+    /// adapt).
     pub theta_hat: [f64; 4],
+    /// The PX4 baseline's hover-thrust estimate after the last period (None for ARC).
+    pub hover_thrust: Option<f64>,
     /// Largest altitude below the setpoint after the payload was attached (m).
     pub max_drop: f64,
     /// Periods whose input the controller rejected.
@@ -191,6 +217,56 @@ pub struct Summary {
 #[inline(never)]
 pub fn control(c: &mut ArcController, m: &Measurement, r: &ReferenceSample, dt: f64) -> Commands {
     c.step(m, r, dt)
+}
+
+/// The PX4 baseline's step, kept out of line like [`control`].
+#[inline(never)]
+pub fn control_px4(
+    c: &mut Px4Controller,
+    m: &Measurement,
+    r: &ReferenceSample,
+    dt: f64,
+) -> Commands {
+    c.step(m, r, dt)
+}
+
+/// The controller of a flight. One per flight and no heap (`no_std`): the size of the larger
+/// variant is the point, not a waste.
+#[allow(clippy::large_enum_variant)]
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Flier {
+    Arc(ArcController),
+    Px4(Px4Controller),
+}
+
+impl Flier {
+    fn step(&mut self, m: &Measurement, r: &ReferenceSample, dt: f64) -> Commands {
+        match self {
+            Self::Arc(c) => control(c, m, r, dt),
+            Self::Px4(c) => control_px4(c, m, r, dt),
+        }
+    }
+
+    fn flags(&self) -> u32 {
+        match self {
+            Self::Arc(c) => c.status().flags,
+            Self::Px4(c) => c.status().flags,
+        }
+    }
+
+    fn theta_hat(&self) -> [f64; 4] {
+        match self {
+            Self::Arc(c) => c.theta_hat(),
+            Self::Px4(c) => c.config().theta_nominal,
+        }
+    }
+
+    fn hover_thrust(&self) -> Option<f64> {
+        match self {
+            Self::Arc(_) => None,
+            Self::Px4(c) => Some(c.hover_thrust_estimator().hover_thrust()),
+        }
+    }
 }
 
 /// The simulated sensors and their attitude filter, kept out of line like [`control`].
@@ -279,7 +355,7 @@ impl FlightSensing {
     }
 }
 
-/// The plant, the controller (defaults for the QBall2) and the reference of a scenario.
+/// The plant, the ARC controller (defaults for the QBall2) and the reference of a scenario.
 pub fn setup(sc: &Scenario) -> Result<(Plant, ArcController, ReferenceGenerator), Error> {
     let v = Vehicle::qball2();
     let plant = Plant::new(v, sc.substeps)?;
@@ -302,7 +378,11 @@ pub fn fly_with(
     sc: &Scenario,
     mut on_period: impl FnMut(u64, &State, &Commands),
 ) -> Result<Summary, Error> {
-    let (mut plant, mut ctrl, mut reference) = setup(sc)?;
+    let (mut plant, arc, mut reference) = setup(sc)?;
+    let mut ctrl = match sc.law {
+        Law::Arc => Flier::Arc(arc),
+        Law::Px4 => Flier::Px4(Px4Controller::for_vehicle(plant.vehicle())?),
+    };
     let payload = Payload::new(sc.payload_mass, sc.payload_offset)?;
     let mut sensing = match &sc.sensing {
         Some(sensed) => Some(FlightSensing::new(sensed, sc.dt, plant.vehicle().g())?),
@@ -315,6 +395,7 @@ pub fn fly_with(
         steps: 0,
         final_state: s,
         theta_hat: ctrl.theta_hat(),
+        hover_thrust: ctrl.hover_thrust(),
         max_drop: 0.0,
         rejected: 0,
         saturated: 0,
@@ -334,14 +415,24 @@ pub fn fly_with(
                 let a = [(vx - px) / sc.dt, (vy - py) / sc.dt, (vz - pz) / sc.dt];
                 fs.measure(&s, a)
             }
-            None => Measurement::from_state(&s),
+            None => {
+                let m = Measurement::from_state(&s);
+                match sc.law {
+                    Law::Arc => m,
+                    Law::Px4 => {
+                        let ([vx, vy, vz], [px, py, pz]) = (v, prev_velocity);
+                        let a = [(vx - px) / sc.dt, (vy - py) / sc.dt, (vz - pz) / sc.dt];
+                        m.with_acceleration(a)
+                    }
+                }
+            }
         };
         prev_velocity = v;
-        let w = control(&mut ctrl, &m, &r, sc.dt);
+        let w = ctrl.step(&m, &r, sc.dt);
         hash.write_all(&s);
         hash.write_all(&w);
         on_period(k, &s, &w);
-        let fl = ctrl.status().flags;
+        let fl = ctrl.flags();
         sum.rejected += u64::from(fl & flags::INPUT_REJECTED != 0);
         sum.saturated += u64::from(fl & flags::ROTOR_SATURATED != 0);
         if k >= sc.payload_step {
@@ -362,6 +453,7 @@ pub fn fly_with(
     sum.digest = hash.finish();
     sum.final_state = s;
     sum.theta_hat = ctrl.theta_hat();
+    sum.hover_thrust = ctrl.hover_thrust();
     sum.estimator = sensing
         .as_ref()
         .and_then(|fs| fs.estimator())

@@ -1,7 +1,9 @@
 //! Flies the paper's scenario in the firmware loop of the `arc_firmware` library and prints its
-//! digest and a few numbers. `arc-firmware [--sensed] [DURATION_S [PAYLOAD_AT_S]]` (defaults 30
-//! and 15); with `--sensed`, the paper's scenario on sensors and the translational estimator
-//! (`Scenario::paper_sensed`).
+//! digest and a few numbers. `arc-firmware [--sensed | --px4] [DURATION_S [PAYLOAD_AT_S]]`
+//! (defaults 30 and 15); with `--sensed`, the paper's scenario on sensors and the translational
+//! estimator (`Scenario::paper_sensed`); with `--px4`, the paper's scenario flown by the
+//! PX4-structured baseline, its hover-thrust estimator fed the plant's true acceleration
+//! (`Scenario::paper_px4`).
 //!
 //! Built for the Cortex-A9 (`--profile firmware --target armv7-unknown-linux-gnueabihf`) and run
 //! under `qemu-arm -cpu cortex-a9`, it must print the same digest as the x86_64 build:
@@ -9,7 +11,7 @@
 
 use std::process::ExitCode;
 
-use arc_firmware::{fly, Scenario};
+use arc_firmware::{fly, Law, Scenario};
 
 fn seconds(arg: Option<String>, default: f64) -> Result<f64, String> {
     match arg {
@@ -21,15 +23,14 @@ fn seconds(arg: Option<String>, default: f64) -> Result<f64, String> {
     }
 }
 
-const USAGE: &str = "usage: arc-firmware [--sensed] [DURATION_S [PAYLOAD_AT_S]]";
+const USAGE: &str = "usage: arc-firmware [--sensed | --px4] [DURATION_S [PAYLOAD_AT_S]]";
 
 fn main() -> ExitCode {
     let mut args = std::env::args().skip(1).peekable();
-    let sensed = args.next_if(|a| a == "--sensed").is_some();
-    let mut sc = if sensed {
-        Scenario::paper_sensed()
-    } else {
-        Scenario::paper()
+    let mut sc = match args.next_if(|a| a == "--sensed" || a == "--px4").as_deref() {
+        Some("--sensed") => Scenario::paper_sensed(),
+        Some(_) => Scenario::paper_px4(),
+        None => Scenario::paper(),
     };
     let parsed =
         seconds(args.next(), 30.0).and_then(|d| seconds(args.next(), 15.0).map(|p| (d, p)));
@@ -55,7 +56,7 @@ fn main() -> ExitCode {
     };
     let [x, y, z, ..] = s.final_state;
     println!(
-        "scenario: {} periods of {} s, payload {} kg from period {}{}",
+        "scenario: {} periods of {} s, payload {} kg from period {}{}{}",
         sc.steps,
         sc.dt,
         sc.payload_mass,
@@ -66,15 +67,22 @@ fn main() -> ExitCode {
                 x.config.mocap_rate, x.config.mocap_latency, x.config.mocap_position_noise, x.seed
             ),
             None => String::new(),
+        },
+        match sc.law {
+            Law::Arc => "",
+            Law::Px4 => ", PX4 baseline (true acceleration to its hover-thrust estimator)",
         }
     );
     println!("digest: {:016x}", s.digest);
     println!("periods flown: {}", s.steps);
     println!("final position: [{x:.9}, {y:.9}, {z:.9}] m");
-    println!(
-        "final theta_hat: [{:.9}, {:.9}, {:.9}, {:.9}]",
-        s.theta_hat[0], s.theta_hat[1], s.theta_hat[2], s.theta_hat[3]
-    );
+    match s.hover_thrust {
+        None => println!(
+            "final theta_hat: [{:.9}, {:.9}, {:.9}, {:.9}]",
+            s.theta_hat[0], s.theta_hat[1], s.theta_hat[2], s.theta_hat[3]
+        ),
+        Some(h) => println!("final hover thrust estimate: {h:.9}"),
+    }
     println!("largest drop after the payload: {:.9} m", s.max_drop);
     println!(
         "periods rejected: {}, with a rotor saturated: {}",

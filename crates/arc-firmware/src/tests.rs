@@ -177,3 +177,64 @@ fn on_clean_frames_the_estimator_rejects_none() {
     assert_eq!(e.fused, 600 - 1, "{e:?}");
     assert_eq!((e.rejected, e.unusable, e.resets), (0, 0, 0), "{e:?}");
 }
+
+#[test]
+fn the_px4_flight_is_the_px4_controller_fed_the_true_acceleration() {
+    // A hand loop with arc-core's Px4Controller, the acceleration as the mean over the period
+    // that ends now, gives the firmware's bits; the ARC flight is another one.
+    let sc = Scenario {
+        steps: 6_000,
+        payload_step: 4_000,
+        ..Scenario::paper_px4()
+    };
+    let v = Vehicle::qball2();
+    let (mut plant, _, mut reference) = setup(&sc).unwrap();
+    let mut ctrl = arc_core::control::Px4Controller::for_vehicle(&v).unwrap();
+    let payload = Payload::new(sc.payload_mass, sc.payload_offset).unwrap();
+    let mut s: State = [0.0; 12];
+    let mut pv = [0.0; 3];
+    let mut h = Fnv1a::new();
+    for k in 0..sc.steps {
+        if k == sc.payload_step {
+            plant.attach(payload);
+        }
+        let r = reference.sample();
+        let vel = [s[3], s[4], s[5]];
+        let a = [0, 1, 2].map(|i| (vel[i] - pv[i]) / sc.dt);
+        pv = vel;
+        let m = Measurement::from_state(&s).with_acceleration(a);
+        let w = ctrl.step(&m, &r, sc.dt);
+        h.write_all(&s);
+        h.write_all(&w);
+        s = plant.step(&s, &w, sc.dt).unwrap();
+        reference.advance();
+    }
+    h.write_all(&s);
+    let fw = fly(&sc).unwrap();
+    assert_eq!(fw.digest, h.finish());
+    assert_eq!(
+        fw.hover_thrust,
+        Some(ctrl.hover_thrust_estimator().hover_thrust())
+    );
+    let arc = fly(&Scenario {
+        law: Law::Arc,
+        ..sc
+    })
+    .unwrap();
+    assert_ne!(arc.digest, fw.digest);
+    assert_eq!(arc.hover_thrust, None);
+}
+
+#[test]
+fn the_px4_paper_flight_flies_and_estimates_the_payload() {
+    let s = fly(&Scenario::paper_px4()).unwrap();
+    assert_eq!((s.steps, s.rejected, s.stopped), (30_000, 0, false));
+    let [x, y, z, ..] = s.final_state;
+    assert!(
+        (z - 1.0).abs() < 0.01 && x.abs() < 1e-6 && y.abs() < 1e-6,
+        "final {x} {y} {z}"
+    );
+    // From the QBall2's 0.354 towards the 0.435 of the +0.4 kg.
+    let h = s.hover_thrust.unwrap();
+    assert!(h > 0.40 && h < 0.45, "hover thrust {h}");
+}
