@@ -1,5 +1,5 @@
-//! The ARC controller step (laws and mixer, prefilters not included) and one update of the
-//! 8th-order reference prefilter.
+//! The ARC controller step (laws and mixer, prefilters not included), the PX4-structured
+//! baseline's step beside it, and one update of the 8th-order reference prefilter.
 //!
 //! The controller is fed the inputs it met along the paper's flight (t ∈ [14.5, 15.5) s: hover,
 //! payload attached at 15 s, recovery) and along a manoeuvring variant (lateral and heading
@@ -8,9 +8,10 @@
 use std::hint::black_box;
 
 use arc_benches::{
-    maneuver_flight_at, paper_flight_at, recorded_inputs, recorded_maneuver_inputs, Inputs, DT,
+    maneuver_flight_at, paper_flight_at, paper_flight_px4_at, recorded_inputs,
+    recorded_maneuver_inputs, recorded_px4_inputs, Inputs, DT,
 };
-use arc_core::control::ArcController;
+use arc_core::control::{ArcController, Px4Controller};
 use arc_core::reference::Prefilter;
 use arc_core::sim::{AnyController, Flight};
 use criterion::{criterion_group, criterion_main, Criterion};
@@ -46,6 +47,24 @@ fn arc_step(c: &mut Criterion) {
     );
 }
 
+/// The PX4 baseline on its own paper flight, the same stretch as `arc_step`.
+fn px4_step(c: &mut Criterion) {
+    let inputs = recorded_px4_inputs(14.5, 1000);
+    let AnyController::Px4(mut ctrl): AnyController = *paper_flight_px4_at(14.5).controller()
+    else {
+        unreachable!("the fixture flies the PX4 baseline")
+    };
+    let n = inputs.meas.len();
+    let mut k = 0;
+    c.bench_function("px4_step", |b| {
+        b.iter(|| {
+            let (m, r) = (&inputs.meas[k], &inputs.refs[k]);
+            k = if k + 1 == n { 0 } else { k + 1 };
+            Px4Controller::step(&mut ctrl, black_box(m), black_box(r), black_box(DT))
+        })
+    });
+}
+
 fn prefilter_update(c: &mut Criterion) {
     let mut p = Prefilter::new(4.0, DT).expect("valid prefilter");
     p.reset(0.0);
@@ -61,5 +80,5 @@ fn prefilter_update(c: &mut Criterion) {
     });
 }
 
-criterion_group!(benches, arc_step, prefilter_update);
+criterion_group!(benches, arc_step, px4_step, prefilter_update);
 criterion_main!(benches);

@@ -3,7 +3,7 @@
 //! builds it in Python, and inputs recorded along that flight, so that every benchmark measures
 //! the laws on the states they really meet.
 
-use arc_core::control::{ArcController, ReferenceSample};
+use arc_core::control::{ArcController, Px4Controller, ReferenceSample};
 use arc_core::reference::{Profile, ReferenceGenerator, Setpoint};
 use arc_core::sensing::{SensingConfig, SensorSuite};
 use arc_core::sim::events::{Action, Event, EventList};
@@ -68,6 +68,16 @@ fn flight_with_setpoints(duration: f64, event_time: f64, lateral: bool) -> Fligh
 }
 
 fn flight_with(duration: f64, lateral: bool, events: EventList) -> Flight<AnyController> {
+    let ctrl = AnyController::Arc(arc_controller());
+    flight_of(ctrl, duration, lateral, events)
+}
+
+fn flight_of(
+    ctrl: AnyController,
+    duration: f64,
+    lateral: bool,
+    events: EventList,
+) -> Flight<AnyController> {
     let v = Vehicle::qball2();
     let plant = Plant::new(v, 1).expect("valid plant");
     let mut z = Profile::constant(0.0).expect("valid profile");
@@ -88,7 +98,6 @@ fn flight_with(duration: f64, lateral: bool, events: EventList) -> Flight<AnyCon
             .expect("valid setpoint");
     }
     let reference = ReferenceGenerator::new([x, y, z, psi], 4.0, DT).expect("valid reference");
-    let ctrl = AnyController::Arc(ArcController::for_vehicle(&v).expect("valid controller"));
     Flight::new(
         plant,
         ctrl,
@@ -104,6 +113,23 @@ fn flight_with(duration: f64, lateral: bool, events: EventList) -> Flight<AnyCon
 /// The paper's flight (30 s, payload at 15 s) flown to just before `t` s.
 pub fn paper_flight_at(t: f64) -> Flight<AnyController> {
     fly_to(paper_flight(30.0, 15.0), t)
+}
+
+/// The paper's flight (30 s, payload at 15 s) flown by the PX4-structured baseline (defaults
+/// for the QBall2; ideal sensing, so its hover-thrust estimator gets the true acceleration),
+/// flown to just before `t` s.
+pub fn paper_flight_px4_at(t: f64) -> Flight<AnyController> {
+    let mut events = EventList::new();
+    events
+        .push(Event::at(
+            15.0,
+            Action::Attach(Payload::new(0.4, [0.0; 3]).expect("valid payload")),
+        ))
+        .expect("room for one event");
+    let ctrl = AnyController::Px4(
+        Px4Controller::for_vehicle(&Vehicle::qball2()).expect("valid controller"),
+    );
+    fly_to(flight_of(ctrl, 30.0, false, events), t)
 }
 
 /// The paper's flight with the QBall2-like sensing chain (motion capture, gyro, accelerometer,
@@ -153,6 +179,21 @@ pub fn recorded_inputs(t0: f64, n: u64) -> Inputs {
 /// the lateral and heading moves of its first second, tilted all along).
 pub fn recorded_maneuver_inputs(t0: f64, n: u64) -> Inputs {
     record(maneuver_flight_at(t0), n)
+}
+
+/// The PX4 baseline's inputs over `n` periods of its paper flight from `t0` s, the measurement
+/// as it got it (the acceleration its hover-thrust estimator reads included).
+pub fn recorded_px4_inputs(t0: f64, n: u64) -> Inputs {
+    struct Measured(Inputs);
+    impl Observer for Measured {
+        fn record(&mut self, s: &Sample) {
+            self.0.meas.push(s.measurement);
+            self.0.refs.push(s.reference);
+        }
+    }
+    let mut inputs = Measured(Inputs::default());
+    paper_flight_px4_at(t0).run_for(n, &mut inputs);
+    inputs.0
 }
 
 fn record(mut f: Flight<AnyController>, n: u64) -> Inputs {

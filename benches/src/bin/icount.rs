@@ -5,7 +5,7 @@
 //! the process start.
 //!
 //! Usage: `icount <case>` with case one of `arc_step`, `arc_step_desired`, `arc_step_ffi`,
-//! `arc_step_maneuver`,
+//! `arc_step_maneuver`, `px4_step`,
 //! `closed_loop_step`, `closed_loop_step_maneuver`, `closed_loop_step_sensing`,
 //! `closed_loop_step_cable`, `closed_loop_step_cable_steel`, `estimator_step`,
 //! `prefilter_update`, `rk4_step`;
@@ -16,10 +16,11 @@ use std::hint::black_box;
 use std::process::ExitCode;
 
 use arc_benches::{
-    cable_flight_at, maneuver_flight_at, paper_flight_at, paper_flight_sensing_at, recorded_inputs,
-    recorded_maneuver_inputs, Inputs, DT,
+    cable_flight_at, maneuver_flight_at, paper_flight_at, paper_flight_px4_at,
+    paper_flight_sensing_at, recorded_inputs, recorded_maneuver_inputs, recorded_px4_inputs,
+    Inputs, DT,
 };
-use arc_core::control::{ArcController, Regressor};
+use arc_core::control::{ArcController, Px4Controller, Regressor};
 use arc_core::reference::Prefilter;
 use arc_core::sensing::translational::{EstimatorConfig, TranslationalEstimator};
 use arc_core::sim::{AnyController, Flight};
@@ -49,6 +50,18 @@ fn controller_of(f: &Flight<AnyController>) -> Option<ArcController> {
 
 /// `c.step` on each recorded input in turn.
 fn arc_steps(mut c: ArcController, inputs: &Inputs) -> bool {
+    let mut acc = 0.0;
+    icount_measured(&mut || {
+        for (m, r) in inputs.meas.iter().zip(&inputs.refs) {
+            let w = c.step(black_box(m), black_box(r), black_box(DT));
+            acc += w[0];
+        }
+    });
+    black_box(acc).is_finite()
+}
+
+/// `Px4Controller::step` on each recorded input in turn.
+fn px4_steps(mut c: Px4Controller, inputs: &Inputs) -> bool {
     let mut acc = 0.0;
     icount_measured(&mut || {
         for (m, r) in inputs.meas.iter().zip(&inputs.refs) {
@@ -144,6 +157,14 @@ fn run(case: &str) -> Option<bool> {
                 }
             });
             ok && codes == arc_ffi::ARC_OK && black_box(w.w[0]).is_finite()
+        }
+        "px4_step" => {
+            // The PX4 baseline on its own flight of the paper's scenario, the same stretch as
+            // arc_step (hover, +0.4 kg at 15 s, recovery), its hover-thrust estimator fusing.
+            let AnyController::Px4(c) = *paper_flight_px4_at(T0).controller() else {
+                return None;
+            };
+            px4_steps(c, &recorded_px4_inputs(T0, N))
         }
         "arc_step_maneuver" => arc_steps(
             controller_of(&maneuver_flight_at(T_MANEUVER))?,
@@ -243,7 +264,7 @@ fn main() -> ExitCode {
         }
         None => {
             eprintln!(
-                "usage: icount arc_step|arc_step_desired|arc_step_ffi|arc_step_maneuver|closed_loop_step|\
+                "usage: icount arc_step|arc_step_desired|arc_step_ffi|arc_step_maneuver|px4_step|closed_loop_step|\
                  closed_loop_step_maneuver|closed_loop_step_sensing|closed_loop_step_cable|\
                  closed_loop_step_cable_steel|estimator_step|prefilter_update|\
                  rk4_step"
