@@ -1,8 +1,9 @@
 //! `cargo xtask arm`: the flight-firmware checks (docs/firmware.md). arc-core and the firmware
 //! loop cross-built for the Cortex-A9 (Linux and bare metal), the firmware flown under qemu with
-//! the same digest as on the host (the paper's scenario and the sensed one, `--sensed`), the C
-//! ABI's header up to date and its C test flown under qemu, the controller step and the
-//! translational estimator proven free of panics (no-panic on the host, nm on the linked ARM
+//! the same digest as on the host (the paper's scenario, the sensed one, `--sensed`, and the
+//! PX4 baseline's, `--px4`), the C ABI's header up to date and its C test flown under qemu, the
+//! controller step, the PX4 baseline's step and the translational estimator proven free of
+//! panics (no-panic on the host, nm on the linked ARM
 //! code), and the cost figures printed. Installs what it needs (as root, with apt-get and cargo
 //! install) and skips what is already there. Stops at the first failure.
 
@@ -35,6 +36,8 @@ const HOST_DIR: &str = "target/firmware";
 const PERIODS: u64 = 30_000;
 /// The firmware's argument for the sensed scenario (`Scenario::paper_sensed`).
 const SENSED: &str = "--sensed";
+/// The firmware's argument for the PX4 baseline's flight (`Scenario::paper_px4`).
+const PX4: &str = "--px4";
 
 /// The symbols of the panic machinery in `nm -C` output; the EHABI personality routines, named
 /// by unwind tables but called by nothing, are not.
@@ -54,6 +57,12 @@ const HEADER_FN_RE: &str = r"\barc_[a-z0-9_]+\(";
 const CONTROLLER_PREFIXES: &[&str] =
     &["arc_controller_", "arc_ffi_", "arc_config_", "arc_vehicle_"];
 const STEP: &str = "arc_controller_step";
+/// The exported functions of the PX4-structured baseline, and its step.
+const PX4_PREFIX: &str = "arc_px4_";
+const PX4_STEP: &str = "arc_px4_step";
+/// Periods of the PX4 flight whose ARM instructions are counted: lift-off at 1 s, airborne
+/// (the hover-thrust estimator fusing) from about 1.5 s.
+const PX4_TRACE_ARGS: &[&str] = &["3", "2", "px4"];
 /// The exported functions of the translational estimator.
 const ESTIMATOR_PREFIX: &str = "arc_estimator_";
 
@@ -115,9 +124,15 @@ pub fn run(args: &[String]) -> Result {
         "arc-firmware {SENSED}: digest {sensed} on x86_64 and on the Cortex-A9, every line the same"
     ));
 
+    p.section("the PX4 baseline's flight, x86_64 against the Cortex-A9");
+    let px4 = firmware(&[PX4], "firmware-px4")?;
+    p.ok(&format!(
+        "arc-firmware {PX4}: digest {px4} on x86_64 and on the Cortex-A9, every line the same"
+    ));
+
     p.section("the C ABI from C (crates/arc-ffi/c/flight_test.c)");
-    c_test(&digest)?;
-    p.ok("C test: passed on x86_64 and on the Cortex-A9, digest equal to the Rust firmware's");
+    c_test(&digest, &px4)?;
+    p.ok("C test: passed on x86_64 and on the Cortex-A9, digests (ARC and PX4 baseline) equal to the Rust firmware's");
 
     p.section("no panic in the controller step, on the host (no-panic, fat LTO)");
     no_panic_host(&mut p)?;
@@ -304,7 +319,7 @@ fn firmware(args: &[&str], name: &str) -> Result<String> {
 }
 
 /// crates/arc-ffi/c/flight_test.c linked with the staticlib, on the host and under qemu.
-fn c_test(firmware_digest: &str) -> Result {
+fn c_test(firmware_digest: &str, px4_digest: &str) -> Result {
     Command::new("gcc")
         .args(C_FLAGS)
         .arg(C_TEST)
@@ -344,6 +359,9 @@ fn c_test(firmware_digest: &str) -> Result {
         if digest(text) != firmware_digest {
             fail!("{name}: the C program's digest differs from the Rust firmware's");
         }
+        if after_prefix(text, "px4 digest: ") != px4_digest {
+            fail!("{name}: the C program's PX4 digest differs from arc-firmware {PX4}'s");
+        }
     }
     Ok(())
 }
@@ -368,7 +386,7 @@ fn nopanic(command: &str, feature: &str) -> Command {
 fn no_panic_host(p: &mut Progress) -> Result {
     let proof = nopanic("run", "prove").read()?;
     print_prefixed("  ", &proof);
-    p.ok("arc-nopanic: linked with #[no_panic] on ArcController::step, reset, TranslationalEstimator::predict, correct, Plant::advance with a load on a cable and the C ABI's controller and estimator (init, predict, correct, get) functions");
+    p.ok("arc-nopanic: linked with #[no_panic] on ArcController::step, reset, Px4Controller::step, reset, TranslationalEstimator::predict, correct, Plant::advance with a load on a cable and the C ABI's controller, PX4 baseline (init, step, status, reset, config) and estimator (init, predict, correct, get) functions");
     let log = out("nopanic-control.log");
     let linked = nopanic("build", "negative-control").log_to(&log)?;
     if linked {
@@ -537,12 +555,24 @@ fn no_panic_arm(p: &mut Progress) -> Result {
                 fail!("{}: {ESTIMATOR_PREFIX}{f} not exported", lib.display());
             }
         }
+        let px4: Vec<&str> = exported
+            .iter()
+            .copied()
+            .filter(|s| s.starts_with(PX4_PREFIX))
+            .collect();
+        for f in ["init", "step", "status", "reset", "config"] {
+            if !px4.contains(&format!("{PX4_PREFIX}{f}").as_str()) {
+                fail!("{}: {PX4_PREFIX}{f} not exported", lib.display());
+            }
+        }
         let elf = |what: &str| out(&format!("{what}-{tag}.elf"));
         closure.link(&lib, &elf("step"), &[STEP], true)?;
         closure.link(&lib, &elf("controller"), &controller, true)?;
         closure.link(&lib, &elf("estimator"), &estimator, true)?;
+        closure.link(&lib, &elf("px4-step"), &[PX4_STEP], true)?;
+        closure.link(&lib, &elf("px4"), &px4, true)?;
         closure.link(&lib, &elf("abi"), &exported, true)?;
-        for what in ["step", "controller", "estimator", "abi"] {
+        for what in ["step", "controller", "estimator", "px4-step", "px4", "abi"] {
             let found = closure.panics(&elf(what))?;
             if !found.is_empty() {
                 println!("{}", found.join("\n"));
@@ -561,10 +591,11 @@ fn no_panic_arm(p: &mut Progress) -> Result {
             fail!("control: nm saw no panic symbol beside {control}");
         }
         p.ok(&format!(
-            "{tag} ({}): no panic symbol reachable from {STEP}, from the {} controller functions, from the {} estimator functions, from all {} exported functions (control with {control}: found)",
+            "{tag} ({}): no panic symbol reachable from {STEP}, from the {} controller functions, from the {} estimator functions, from {PX4_STEP}, from the {} PX4 baseline functions, from all {} exported functions (control with {control}: found)",
             lib.display(),
             controller.len(),
             estimator.len(),
+            px4.len(),
             exported.len()
         ));
     }
@@ -682,6 +713,23 @@ fn cost() -> Result {
         );
     }
 
+    let (ir_px4, log) = callgrind_collected(
+        PX4_STEP,
+        "callgrind-px4",
+        &out("flight_test-host"),
+        &["30", "15", "px4"],
+    )?;
+    let periods = after_prefix(&log, "periods flown: ");
+    if periods != PERIODS.to_string() {
+        print!("{log}");
+        fail!("callgrind (PX4): {periods:?} periods flown, not {PERIODS}");
+    }
+    println!(
+        "  x86_64, callgrind: {ir_px4} instructions in {PERIODS} calls of {PX4_STEP} = {} per step ({} times {STEP}'s)",
+        per_call(ir_px4, PERIODS),
+        per_call(10 * ir_px4 / ir.max(1), 10)
+    );
+
     let arm_test = out("flight_test-arm");
     let trace = trace::measure(
         &arm_test.to_string_lossy(),
@@ -707,9 +755,24 @@ fn cost() -> Result {
         "  ESTIMATE for a 1 GHz Cortex-A9, longest step ({max} instructions) at an assumed {cycles_per_instruction:.1} cycles per instruction: {us:.2} us = {:.2} % of the 1 ms period",
         us / 10.0
     );
+    let px4_trace = trace::measure(
+        &arm_test.to_string_lossy(),
+        "fly_px4",
+        PX4_STEP,
+        PX4_TRACE_ARGS,
+    )?;
+    write_text(&out("arm-instructions-px4.txt"), &px4_trace)?;
+    print_prefixed(
+        &format!(
+            "  ARMv7 (qemu), PX4 baseline, first {} s: ",
+            PX4_TRACE_ARGS[0]
+        ),
+        &px4_trace.lines().take(3).collect::<Vec<_>>().join("\n"),
+    );
     for t in ARM_TARGETS {
         code_size(t, "step", STEP)?;
         code_size(t, "estimator", "the estimator functions")?;
+        code_size(t, "px4-step", PX4_STEP)?;
     }
     let c_arm = read_text(&out("c-arm.txt"))?;
     let c_host = read_text(&out("c-host.txt"))?;
@@ -730,6 +793,16 @@ fn cost() -> Result {
             "sensed period stack: ",
             "sensed period stack (Cortex-A9, qemu)",
             "sensed period stack (x86_64)",
+        ),
+        (
+            "px4 memory: ",
+            "PX4 baseline memory (Cortex-A9)",
+            "PX4 baseline memory (x86_64)",
+        ),
+        (
+            "px4 stack: ",
+            "PX4 baseline stack (Cortex-A9, qemu)",
+            "PX4 baseline stack (x86_64)",
         ),
     ] {
         print_prefixed(&format!("  {arm_label}: "), &after_prefix(&c_arm, key));
