@@ -16,6 +16,8 @@
 //! the late frame when one arrived), exactly as `SensorSuite` would with the estimator
 //! configured. Position and velocity go to the controller as NaN when no frame was fused for
 //! `max_frame_age`, so the controller's failsafe takes over. `arc-firmware --sensed` flies it.
+//! [`Scenario::paper_px4`] (`arc-firmware --px4`) flies the paper's scenario with the
+//! PX4-structured baseline instead of ARC ([`Law`]).
 //!
 //! The digest is FNV-1a (64 bit) over the little-endian bytes of the IEEE-754 bits of every
 //! logged number, so two builds agree on it only if they computed the same bits. The C test
