@@ -232,6 +232,23 @@ typedef struct {
     ArcPx4Status px4;     /* the PX4 baseline's status after the flight (fly_px4 only) */
 } flight;
 
+/* The QBall2, the plant standing in for it and the reference of the paper's scenario (a 1 m
+ * altitude step at t = 1 s through the prefilter with omega = 4 rad/s), in `mem`. */
+static int paper_sil(instance_memory *mem, ArcVehicle *vehicle, ArcPlant **p,
+                     ArcReferenceGenerator **g) {
+    ArcProfiles profiles;
+    memset(&profiles, 0, sizeof profiles);
+    profiles.z.count = 1;
+    profiles.z.items[0].kind = ARC_SETPOINT_STEP;
+    profiles.z.items[0].at = 1.0;
+    profiles.z.items[0].to = 1.0;
+    int rc = arc_vehicle_qball2(vehicle);
+    if (rc == ARC_OK) rc = arc_plant_init(mem->plant, sizeof mem->plant, vehicle, 1, p);
+    if (rc == ARC_OK)
+        rc = arc_reference_init(mem->reference, sizeof mem->reference, &profiles, 4.0, 1e-3, g);
+    return rc;
+}
+
 __attribute__((noinline)) static void fly(flight *f) {
     instance_memory *mem = aligned_alloc(ARC_STORAGE_ALIGN, sizeof *mem);
     if (!mem) {
@@ -240,24 +257,14 @@ __attribute__((noinline)) static void fly(flight *f) {
     }
     ArcVehicle vehicle;
     ArcConfig config;
-    ArcProfiles profiles;
-    memset(&profiles, 0, sizeof profiles);
-    profiles.z.count = 1;
-    profiles.z.items[0].kind = ARC_SETPOINT_STEP;
-    profiles.z.items[0].at = 1.0;
-    profiles.z.items[0].to = 1.0;
-
     ArcController *c = NULL;
     ArcPlant *p = NULL;
     ArcReferenceGenerator *g = NULL;
     ArcEstimatorConfig est_config;
     estimator_call est = {.rc = ARC_OK};
-    int rc = arc_vehicle_qball2(&vehicle);
+    int rc = paper_sil(mem, &vehicle, &p, &g);
     if (rc == ARC_OK) rc = arc_config_default(&vehicle, &config);
     if (rc == ARC_OK) rc = arc_controller_init(mem->controller, sizeof mem->controller, &config, &c);
-    if (rc == ARC_OK) rc = arc_plant_init(mem->plant, sizeof mem->plant, &vehicle, 1, &p);
-    if (rc == ARC_OK)
-        rc = arc_reference_init(mem->reference, sizeof mem->reference, &profiles, 4.0, 1e-3, &g);
     if (rc == ARC_OK && f->painted) rc = arc_estimator_config_default(&est_config);
     if (rc == ARC_OK && f->painted)
         rc = arc_estimator_init(mem->estimator, sizeof mem->estimator, &est_config, 1e-3, &est.e);
@@ -336,21 +343,12 @@ __attribute__((noinline)) static void fly_px4(flight *f) {
     }
     ArcVehicle vehicle;
     ArcPx4Config config;
-    ArcProfiles profiles;
-    memset(&profiles, 0, sizeof profiles);
-    profiles.z.count = 1;
-    profiles.z.items[0].kind = ARC_SETPOINT_STEP;
-    profiles.z.items[0].at = 1.0;
-    profiles.z.items[0].to = 1.0;
     ArcPx4Controller *c = NULL;
     ArcPlant *p = NULL;
     ArcReferenceGenerator *g = NULL;
-    int rc = arc_vehicle_qball2(&vehicle);
+    int rc = paper_sil(mem, &vehicle, &p, &g);
     if (rc == ARC_OK) rc = arc_px4_config_default(&vehicle, &config);
     if (rc == ARC_OK) rc = arc_px4_init(mem->px4, sizeof mem->px4, &config, &c);
-    if (rc == ARC_OK) rc = arc_plant_init(mem->plant, sizeof mem->plant, &vehicle, 1, &p);
-    if (rc == ARC_OK)
-        rc = arc_reference_init(mem->reference, sizeof mem->reference, &profiles, 4.0, 1e-3, &g);
     f->error = rc;
     if (rc != ARC_OK) {
         free(mem);
