@@ -228,6 +228,24 @@ unsafe fn ffi_px4_config(c: *mut ffi::ArcPx4Controller, out: *mut ffi::ArcPx4Con
     unsafe { ffi::px4::config(c, out) }
 }
 
+/// The C ABI's measurement and reference of the core's.
+fn to_c(m: &Measurement, r: &ReferenceSample) -> (ffi::ArcMeasurement, ffi::ArcReference) {
+    (
+        ffi::ArcMeasurement {
+            position: m.position,
+            velocity: m.velocity,
+            euler: m.euler,
+            body_rates: m.body_rates,
+        },
+        ffi::ArcReference {
+            x: r.x,
+            y: r.y,
+            z: r.z,
+            psi: r.psi,
+        },
+    )
+}
+
 /// A block of at least `bytes` bytes, aligned to 8.
 fn block(bytes: usize) -> Vec<MaybeUninit<u64>> {
     vec![MaybeUninit::uninit(); bytes / 8 + 1]
@@ -310,18 +328,7 @@ fn main() {
         let r = reference.sample();
         let m = Measurement::from_state(&s);
         let w = core_step(&mut ctrl, black_box(&m), black_box(&r), dt);
-        let fm = ffi::ArcMeasurement {
-            position: m.position,
-            velocity: m.velocity,
-            euler: m.euler,
-            body_rates: m.body_rates,
-        };
-        let fr = ffi::ArcReference {
-            x: r.x,
-            y: r.y,
-            z: r.z,
-            psi: r.psi,
-        };
+        let (fm, fr) = to_c(&m, &r);
         let mut fw = ffi::ArcCommands::default();
         unsafe {
             codes += i64::from(ffi_step(
@@ -422,18 +429,7 @@ fn main() {
         let m =
             Measurement::from_state(&sp).with_acceleration(if none { [f64::NAN; 3] } else { a });
         let w = px4_step(&mut px, black_box(&m), black_box(&r), dt);
-        let fm = ffi::ArcMeasurement {
-            position: m.position,
-            velocity: m.velocity,
-            euler: m.euler,
-            body_rates: m.body_rates,
-        };
-        let fr = ffi::ArcReference {
-            x: r.x,
-            y: r.y,
-            z: r.z,
-            psi: r.psi,
-        };
+        let (fm, fr) = to_c(&m, &r);
         let ap = if none { ptr::null() } else { a.as_ptr() };
         let mut fw = ffi::ArcCommands::default();
         unsafe {
