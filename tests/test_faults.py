@@ -45,8 +45,8 @@ def test_dropout_holds_then_descends_then_resumes(flights, controller):
     assert np.any(held[w]) and np.any(descent[w])
     first_descent = t[descent][0]
     assert first_descent == pytest.approx(20.09 + 0.25, abs=0.01)
-    # Frames back, normal flight resumes: nothing held while the flight lasts (the PID flies away
-    # at 22.2 s, docs/faults.md; after that its tumbling is not the supervisor's to answer).
+    # Frames back, normal flight resumes: nothing held while the flight lasts (up to its outcome
+    # time if a controller fails: after that its tumbling is not the supervisor's to answer).
     end = r.metrics["outcome_time"] or np.inf
     assert not np.any((held | descent)[(t > 21.05) & (t < end)])
     # While descending the vehicle sinks and adaptation is frozen.
