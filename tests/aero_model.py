@@ -14,9 +14,11 @@ from reference_model import Params, derivative, rotation
 RHO = 1.225  # ISA sea level, kg/m³
 
 
-def hubs(arm: float, height: float = 0.0) -> np.ndarray:
-    """Rotor hubs (4, 3) in the body frame: 1 at (−d, 0), 2 at (+d, 0), 3 at (0, +d), 4 at (0, −d)."""
-    return np.array([[-arm, 0.0, height], [arm, 0.0, height], [0.0, arm, height], [0.0, -arm, height]])
+def hubs(arm: float, height=0.0) -> np.ndarray:
+    """Rotor hubs (4, 3) in the body frame: 1 at (−d, 0), 2 at (+d, 0), 3 at (0, +d), 4 at (0, −d),
+    each at its height (one for all, or four)."""
+    h = np.broadcast_to(np.asarray(height, float), (4,))
+    return np.array([[-arm, 0.0, h[0]], [arm, 0.0, h[1]], [0.0, arm, h[2]], [0.0, -arm, h[3]]])
 
 
 def ge_ratio(height: float, radius: float, min_height: float) -> float:
@@ -40,23 +42,26 @@ def drag_wrench(drag: dict, va: np.ndarray, omega: np.ndarray, w: np.ndarray, r:
 
 
 def aero_derivative(prm: Params, s, w, *, ge: dict | None = None, drag: dict | None = None,
-                    air=(0.0, 0.0, 0.0), floor_depth: float = 0.15) -> np.ndarray:
-    """The vehicle's airborne field with ground effect and drag (each None: off)."""
+                    air=(0.0, 0.0, 0.0), floor_depth: float = 0.15, radius=0.127,
+                    height=0.0) -> np.ndarray:
+    """The vehicle's airborne field with ground effect and drag (each None: off), its rotors of
+    ``radius`` with their hubs ``height`` above the centre of mass along body z (each one number
+    for the four, or four)."""
     s = np.asarray(s, float)
     w = np.clip(np.asarray(w, float), 0.0, 1.0)
     d = derivative(prm, s, w)
     R = rotation(*s[6:9])
     J = prm.total_inertia
     M = prm.total_mass
-    height = 0.0 if ge is None else ge["rotor_height"]
     r = hubs(prm.arm, height)
     if ge is not None:
-        k = ge_ratio(s[2] + floor_depth + R[2, 2] * height, ge["rotor_radius"], ge["min_height"])
-        # Each rotor's thrust k cT w_i² along body z at its hub, instead of cT w_i²: the extra
-        # (k − 1) part as a force and its moment about the centre of mass.
-        extra = [(k - 1.0) * prm.ct * wi**2 * np.array([0.0, 0.0, 1.0]) for wi in w]
+        # Each rotor's thrust k_i cT w_i² along body z at its hub, k_i at that hub's height above
+        # the floor, instead of cT w_i²: the extra (k_i − 1) part as a force and its moment.
+        radii = np.broadcast_to(np.asarray(radius, float), (4,))
+        k = [ge_ratio(s[2] + floor_depth + (R @ ri)[2], ri_r, ge["min_height"]) for ri, ri_r in zip(r, radii)]
+        extra = [(ki - 1.0) * prm.ct * wi**2 * np.array([0.0, 0.0, 1.0]) for ki, wi in zip(k, w)]
         d[3:6] += R @ sum(extra) / M
-        d[9:12] += np.linalg.solve(J, sum(np.cross(np.array([ri[0], ri[1], 0.0]), e) for ri, e in zip(r, extra)))
+        d[9:12] += np.linalg.solve(J, sum(np.cross(ri, e) for ri, e in zip(r, extra)))
     if drag is not None:
         va = R.T @ (s[3:6] - np.asarray(air, float))
         f, m = drag_wrench(drag, va, s[9:12], w, r)

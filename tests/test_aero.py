@@ -41,7 +41,8 @@ def state(z=1.0, **kw):
 def test_the_defaults_are_the_documented_ones():
     # R = 5 in (10-inch propellers), clip at R/2; RotorPy's Hummingbird drag; wood on wood;
     # ArduPilot's C_d; no payload area unless asked.
-    assert GE == {"rotor_radius": 0.127, "rotor_height": 0.0, "min_height": 0.5}
+    assert GE == {"min_height": 0.5}
+    assert (V.rotor_radius, V.rotor_height) == (0.127, 0.0)
     assert DRAG == pytest.approx({"parasitic_xy": 0.5e-2, "parasitic_z": 1e-2, "rotor_xy": 1.19e-4 * 1500,
                                   "rotor_z": 2.32e-4 * 1500}, rel=1e-15)
     assert (DEF["friction"], DEF["drag_coefficient"], DEF["drag_area"], DEF["air_density"]) == (0.5, 1.0, 0.0, 1.225)
@@ -59,6 +60,48 @@ def test_ground_effect_equals_cheeseman_bennett_at_three_heights(z):
     d = quadarc.Plant(V, ground_effect={}).derivative(s, w)
     assert d[5] + G == pytest.approx(k * thrust / float(V.mass), rel=1e-13)
     np.testing.assert_allclose(d, aero_derivative(PRM, s, w, ge=GE), rtol=1e-12, atol=1e-14)
+
+
+@given(z=st.floats(0.0, 1.0), att=st.tuples(st.floats(-0.5, 0.5), st.floats(-0.5, 0.5), st.floats(-3.0, 3.0)),
+       w=st.lists(st.floats(0.0, 1.0), min_size=4, max_size=4), height=st.floats(-0.05, 0.1),
+       radius=st.floats(0.05, 0.25))
+def test_ground_effect_takes_each_rotor_at_its_own_hub(z, att, w, height, radius):
+    # Tilted near the floor each hub has its own height and ratio (its radius the vehicle's):
+    # against the numpy restatement, rotor by rotor.
+    v = V.replace(rotor_radius=radius, rotor_height=height)
+    s = state(z, phi=att[0], theta=att[1], psi=att[2], p=0.3, q=-0.2, r=0.1)
+    d = quadarc.Plant(v, ground_effect={}).derivative(s, w)
+    want = aero_derivative(PRM, s, w, ge=GE, radius=radius, height=height)
+    np.testing.assert_allclose(d, want, rtol=1e-12, atol=1e-13)
+
+
+@given(z=st.floats(0.0, 0.6), att=st.tuples(st.floats(-0.5, 0.5), st.floats(-0.5, 0.5), st.floats(-3.0, 3.0)),
+       w=st.lists(st.floats(0.0, 1.0), min_size=4, max_size=4),
+       heights=st.lists(st.floats(-0.05, 0.1), min_size=4, max_size=4),
+       radii=st.lists(st.floats(0.05, 0.25), min_size=4, max_size=4))
+def test_rotors_of_their_own_radius_and_height_each_take_their_own_ratio(z, att, w, heights, radii):
+    # The plus layout given rotor by rotor, each with its own hub height and radius, with drag:
+    # against the restatement.
+    rotors = [{**r, "z": h, "radius": rr} for r, h, rr in zip(V.rotors, heights, radii)]
+    v = quadarc.Vehicle(mass=V.mass, inertia=V.inertia, rotors=rotors)
+    s = state(z, phi=att[0], theta=att[1], psi=att[2], vx=0.5, p=0.3, q=-0.2, r=0.1)
+    d = quadarc.Plant(v, ground_effect={}, drag={}).derivative(s, w)
+    want = aero_derivative(PRM, s, w, ge=GE, drag=DRAG, radius=radii, height=heights)
+    np.testing.assert_allclose(d, want, rtol=1e-12, atol=1e-13)
+
+
+def test_a_tilt_near_the_floor_is_pushed_back_level():
+    # Rolled 0.2 rad just above the floor, the lower rotor (4, on the right) is nearer the
+    # floor than rotor 3 and pulls harder: the roll acceleration is more negative than without
+    # the floor (the restoring moment a single ratio for the four did not give). Up high it
+    # vanishes.
+    w = np.full(4, 0.6)
+    bare = quadarc.Plant(V)
+    ge = quadarc.Plant(V, ground_effect={})
+    low = state(0.0, phi=0.2)
+    assert ge.derivative(low, w)[9] < bare.derivative(low, w)[9] - 0.05
+    high = state(20.0, phi=0.2)
+    assert ge.derivative(high, w)[9] == pytest.approx(bare.derivative(high, w)[9], abs=1e-4)
 
 
 def test_ground_effect_is_clipped_at_half_a_rotor_radius():
@@ -178,9 +221,7 @@ def test_a_falling_load_reaches_the_terminal_speed():
 
 
 @pytest.mark.parametrize("kw, field", [
-    (dict(ground_effect={"rotor_radius": -0.1}), "ground_effect.rotor_radius"),
     (dict(ground_effect={"min_height": 0.2}), "ground_effect.min_height"),
-    (dict(ground_effect={"rotor_height": float("nan")}), "ground_effect.rotor_height"),
     (dict(drag={"parasitic_xy": -1.0}), "drag.parasitic_xy"),
     (dict(drag={"rotor_z": float("inf")}), "drag.rotor_z"),
     (dict(drag={"bogus": 1.0}), "bogus"),
@@ -190,6 +231,31 @@ def test_bad_air_is_refused_naming_the_field(kw, field):
         quadarc.Plant(V, **kw)
     with pytest.raises(ValueError, match=field.split(".")[-1]):
         quadarc.simulate(quadarc.Scenario(duration=0.01, **kw))
+
+
+@pytest.mark.parametrize("old", ["rotor_radius", "rotor_height"])
+def test_ground_effects_old_rotor_keys_name_where_they_went(old):
+    # The radius and the hub height are each rotor's now (the vehicle's): the old key is
+    # refused with the new one named, in Python and in scenario files alike.
+    new = {"rotor_radius": "radius", "rotor_height": "z"}[old]
+    msg = rf"ground_effect\.{old}: .*vehicle.*{old}=.*each rotor's {new}"
+    with pytest.raises(ValueError, match=msg):
+        quadarc.Plant(V, ground_effect={old: 0.1})
+    with pytest.raises(ValueError, match=msg):
+        quadarc.simulate(quadarc.Scenario(duration=0.01, ground_effect={old: 0.1}))
+
+
+def test_ground_effect_on_a_vehicle_without_rotor_radii_is_refused():
+    own = quadarc.Vehicle(mass=0.8, inertia=[0.01, 0.01, 0.02], ct=6.0, cq=0.1, arm=0.12, layout="x")
+    with pytest.raises(ValueError, match=r"rotors\[0\]\.radius \(ground effect needs each rotor's radius"):
+        quadarc.Plant(own, ground_effect={})
+    rotors = [{**r, "radius": None if i == 2 else 0.05} for i, r in enumerate(own.rotors)]
+    odd = quadarc.Vehicle(mass=0.8, inertia=[0.01, 0.01, 0.02], rotors=rotors)
+    with pytest.raises(ValueError, match=r"rotors\[2\]\.radius"):
+        quadarc.simulate(quadarc.Scenario(duration=0.01, vehicle=odd, ground_effect={}), warn=False)
+    # Drag alone does not need them, nor ground effect once given.
+    quadarc.Plant(own, drag={})
+    quadarc.Plant(own.replace(rotor_radius=0.06), ground_effect={})
 
 
 @pytest.mark.parametrize("kw, field", [
@@ -230,12 +296,83 @@ def test_paper_experiment_aero_flies_and_the_paper_scenarios_stay_off():
 
 def test_scenario_files_take_the_air(tmp_path):
     f = tmp_path / "aero.toml"
-    f.write_text('base = "paper-experiment"\nduration = 2.0\n[ground_effect]\nrotor_radius = 0.1\n'
-                 '[drag]\nparasitic_xy = 0.02\n')
+    f.write_text('base = "paper-experiment"\nduration = 2.0\n[vehicle]\nrotor_radius = 0.1\n'
+                 '[ground_effect]\nmin_height = 0.6\n[drag]\nparasitic_xy = 0.02\n')
     sc = quadarc.scenario_file.load_scenario(f)
-    assert sc.ground_effect == {"rotor_radius": 0.1} and sc.drag == {"parasitic_xy": 0.02}
+    assert sc.ground_effect == {"min_height": 0.6} and sc.drag == {"parasitic_xy": 0.02}
+    assert sc.vehicle.rotor_radius == 0.1 and sc.vehicle == V.replace(rotor_radius=0.1)
     a = dict(quadarc.scenario_file.scenario_to_dict(sc.replace(events=(quadarc.Event(
         quadarc.At(0.0), quadarc.AttachCable(0.4, (0, 0, 0), 0.6, friction=0.3, drag_area=0.07)),))))
+    assert a["vehicle"]["rotor_radius"] == 0.1
     back = quadarc.scenario_file.scenario_from_dict(a)
-    assert back.ground_effect == {"rotor_radius": 0.1} and back.events[0].action.friction == 0.3
-    assert back.events[0].action.drag_area == 0.07
+    assert back.ground_effect == {"min_height": 0.6} and back.events[0].action.friction == 0.3
+    assert back.events[0].action.drag_area == 0.07 and back.vehicle == sc.vehicle
+    # A table that gives its own rotors (ct, cq or arm) has their radius only if it says so; one
+    # that keeps the QBall2's rotors keeps their radius.
+    f.write_text('base = "paper-experiment"\n[vehicle]\nmass = 0.8\nct = 6.0\ncq = 0.1\narm = 0.12\n'
+                 '[ground_effect]\n')
+    with pytest.raises(ValueError, match=r"aero\.toml: .*rotors\[0\]\.radius \(ground effect needs"):
+        quadarc.scenario_file.load_scenario(f)
+    f.write_text('base = "paper-experiment"\n[vehicle]\nmass = 2.0\n[ground_effect]\n')
+    assert quadarc.scenario_file.load_scenario(f).vehicle.rotor_radius == 0.127
+    # The old spelling names the new one.
+    f.write_text('base = "paper-experiment"\n[ground_effect]\nrotor_radius = 0.1\n')
+    with pytest.raises(ValueError, match=r"aero\.toml: ground_effect\.rotor_radius: .*\[vehicle\] rotor_radius"):
+        quadarc.scenario_file.load_scenario(f)
+
+
+def test_a_scenarios_vehicle_keeps_its_rotors_radius_or_its_lack_of_one():
+    # A [vehicle] table reads as the QBall2 with its keys changed: what is written gives the
+    # radius (0: not known) and the height, so a vehicle without a radius does not come back
+    # with the QBall2's.
+    own = quadarc.Vehicle(mass=0.8, inertia=[0.01, 0.01, 0.02], ct=6.0, cq=0.1, arm=0.12, layout="x")
+    for v in (own, own.replace(rotor_radius=0.05, rotor_height=-0.01), V):
+        d = quadarc.scenario_file.scenario_to_dict(quadarc.Scenario(vehicle=v, model=V))
+        assert d["vehicle"]["rotor_radius"] == (v.rotor_radius or 0.0)
+        back = quadarc.scenario_file.scenario_from_dict(d)
+        assert back.vehicle == v and back.vehicle.rotor_radius == v.rotor_radius
+
+
+def _as_version_3(path, change):
+    """The run file at ``path`` rewritten as a version-3 run with ``change`` applied to its
+    scenario (what quadarc wrote before the rotors' radius and height were the vehicle's)."""
+    import json
+    import zipfile
+
+    with zipfile.ZipFile(path) as zf:
+        members = {n: zf.read(n) for n in zf.namelist()}
+    meta = json.loads(members["run.json"])
+    meta["version"] = 3
+    change(meta["scenario"])
+    members["run.json"] = json.dumps(meta).encode()
+    with zipfile.ZipFile(path, "w") as zf:
+        for n, b in members.items():
+            zf.writestr(n, b)
+
+
+def test_runs_saved_before_version_4_load_with_their_rotor_keys_moved(tmp_path):
+    # A run of version 3 gave the radius in ground_effect (default 0.127 m, the QBall2's,
+    # whatever the vehicle): it loads with it on the vehicle's rotors, the vehicle it was flown
+    # with (flown again under each rotor's own ratio: the same bits as the same scenario now).
+    own = quadarc.Vehicle(mass=1.5, inertia=[0.3, 0.3, 0.4], rotors=[
+        {k: v for k, v in r.items() if k not in ("radius", "z")} for r in V.replace(layout="x").rotors])
+    for vehicle, ge, radius, height in [(V, {"rotor_radius": 0.1, "rotor_height": 0.02}, 0.1, 0.02),
+                                        (own, {}, 0.127, 0.0)]:
+        sc = quadarc.Scenario(duration=0.05, vehicle=vehicle.replace(rotor_radius=radius, rotor_height=height),
+                              ground_effect={})
+        r = quadarc.simulate(sc, warn=False)
+        path = r.save(tmp_path / "run")
+
+        def old(d, ge=ge):
+            d["ground_effect"] = dict(ge)
+            for key in ("rotor_radius", "rotor_height"):
+                d["vehicle"].pop(key, None)
+            for rotor in d["vehicle"].get("rotors", []):
+                rotor.pop("radius", None)
+                rotor.pop("z", None)
+
+        _as_version_3(path, old)
+        back = quadarc.FlightResult.load(path)
+        assert back.scenario.ground_effect == {} and back.scenario.vehicle == sc.vehicle
+        again = quadarc.simulate(back.scenario, warn=False)
+        assert again.state.tobytes() == r.state.tobytes()

@@ -33,7 +33,8 @@ def test_a_vehicle_pickles_as_plain_numbers():
     # like any new Vehicle and carries no Rust memory.
     fn, (cls, args, kwargs) = ODD.__reduce__()
     assert cls is quadarc.Vehicle and args == ()
-    assert set(kwargs) == {"mass", "inertia", "ct", "cq", "arm", "g", "layout"} and kwargs["layout"] == "plus"
+    assert set(kwargs) == {"mass", "inertia", "ct", "cq", "arm", "g", "layout", "rotor_radius", "rotor_height"}
+    assert kwargs["layout"] == "plus"
     assert all(type(v) is float for k, v in kwargs.items() if k not in ("inertia", "layout"))
     assert all(type(x) is float for row in kwargs["inertia"] for x in row)
     back = fn(cls, args, kwargs)

@@ -62,7 +62,9 @@ def test_the_run_file_records_the_version_and_the_revision(tmp_path):
     r = quadarc.simulate(scenarios.get("paper-simulation").replace(duration=16.0), record_every=100, warn=False)
     with zipfile.ZipFile(r.save(tmp_path / "run")) as zf:
         meta = json.loads(zf.read("run.json"))
-    assert meta["version"] == 2 and meta["quadarc_version"] == quadarc.__version__
+    # Version 4: the vehicle gives its rotors' radius and height (version 2 had neither).
+    assert meta["version"] == 4 and meta["quadarc_version"] == quadarc.__version__
+    assert meta["scenario"]["vehicle"]["rotor_radius"] == QB.rotor_radius
     assert meta["scenario"]["vehicle"]["mass"] == QB.mass
     rev = meta["info"]["git_revision"]
     assert rev is None or len(rev.split("-")[0]) == 40

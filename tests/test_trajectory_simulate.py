@@ -229,7 +229,7 @@ def test_a_run_stores_its_trajectory_sampled_and_flies_the_same_bits_again(tmp_p
     p = r.save(tmp_path / "circle")
     with zipfile.ZipFile(p) as zf:
         meta = json.loads(zf.read("run.json"))
-        assert meta["version"] == 3 and "trajectory" not in meta["scenario"]
+        assert meta["version"] == 4 and "trajectory" not in meta["scenario"]
         assert {e["key"] for e in meta["trajectory"]} == {"t", "x", "x_dot", "x_ddot", "x_dddot", "yaw", "yaw_dot",
                                                           "yaw_ddot"}
     back = quadarc.FlightResult.load(p)
@@ -240,10 +240,12 @@ def test_a_run_stores_its_trajectory_sampled_and_flies_the_same_bits_again(tmp_p
     same_metrics(again.metrics, r.metrics)
     from quadarc.cli import replay_differences
     assert replay_differences(back) == []
-    # A run without a trajectory is still the version before trajectories.
+    # A run without a trajectory has no trajectory members; its vehicle's rotor radius makes it
+    # version 4 (the lowest that holds it) all the same.
     q = quadarc.simulate(Scenario(duration=0.1)).save(tmp_path / "plain")
     with zipfile.ZipFile(q) as zf:
-        assert json.loads(zf.read("run.json"))["version"] == 2
+        meta = json.loads(zf.read("run.json"))
+        assert meta["version"] == 4 and "trajectory" not in meta
 
 
 class Drifting:

@@ -121,8 +121,8 @@ def test_bad_geometries_name_their_cause():
         Vehicle(mass=1.73, inertia=[0.3, 0.3, 0.4], rotors=rotors[:3])
     with pytest.raises(TypeError, match=r'rotors\[0\] needs "cq"'):
         Vehicle(mass=1.73, inertia=[0.3, 0.3, 0.4], rotors=[{k: v for k, v in r.items() if k != "cq"} for r in rotors])
-    with pytest.raises(TypeError, match="unknown key 'z'"):
-        Vehicle(mass=1.73, inertia=[0.3, 0.3, 0.4], rotors=[{**r, "z": 0.0} for r in rotors])
+    with pytest.raises(TypeError, match="unknown key 'height'"):
+        Vehicle(mass=1.73, inertia=[0.3, 0.3, 0.4], rotors=[{**r, "height": 0.0} for r in rotors])
     with pytest.raises(TypeError, match="not both"):
         Vehicle(mass=1.73, inertia=[0.3, 0.3, 0.4], ct=12, cq=0.4, arm=0.2, rotors=rotors)
     with pytest.raises(ValueError, match="layout must be one of 'plus', 'x'"):
@@ -203,6 +203,52 @@ def test_presets_are_rotorpys_numbers(name):
         assert r["ccw"] == (d < 0), key
         assert r["ct"] == pytest.approx(p["k_eta"] * wmax**2, rel=1e-15)
         assert r["cq"] == pytest.approx(p["k_m"] * wmax**2, rel=1e-15)
+        assert r["z"] == pos[2]
+        # The Crazyflie's file gives no radius (the preset takes RotorS's).
+        assert r["radius"] == p.get("rotor_radius", 0.0225)
+
+
+def test_each_vehicle_carries_its_rotors_radius_and_height():
+    # The cited numbers: the QBall2's 10-inch propellers (docs/derivation.md §20), RotorS's
+    # crazyflie2.xacro radius_rotor, RotorPy's hummingbird_params rotor_radius; every rotor
+    # plane through the centre of mass.
+    for v, radius in [(QB, 0.127), (Vehicle.crazyflie(), 0.0225), (Vehicle.hummingbird(), 0.10)]:
+        assert v.rotor_radius == radius and v.rotor_height == 0.0
+        assert [(r["radius"], r["z"]) for r in v.rotors] == [(radius, 0.0)] * 4
+    # A vehicle of one's own has none unless given; equal rotors take it as one number.
+    own = dict(mass=0.8, inertia=[0.01, 0.01, 0.02], ct=6.0, cq=0.1, arm=0.12, layout="x")
+    assert Vehicle(**own).rotor_radius is None and Vehicle(**own).rotors[0]["radius"] is None
+    v = Vehicle(**own, rotor_radius=0.06, rotor_height=0.02)
+    assert (v.rotor_radius, v.rotor_height) == (0.06, 0.02) and v != Vehicle(**own)
+    assert all((r["radius"], r["z"]) == (0.06, 0.02) for r in v.rotors)
+    # Neither enters the allocation, Θ or the gains' fingerprint.
+    assert v.theta == Vehicle(**own).theta and gains.fingerprint(v) == gains.fingerprint(Vehicle(**own))
+    np.testing.assert_array_equal(v.allocation, Vehicle(**own).allocation)
+    # replace keeps them unless told, and sets every rotor's.
+    assert QB.replace(arm=0.25, layout="x").rotor_radius == 0.127
+    assert QB.replace(rotor_radius=0.1).rotor_radius == 0.1
+    odd = Vehicle(mass=1.5, inertia=[0.3, 0.3, 0.4], rotors=[{**r, "radius": 0.1 + 0.01 * i, "z": 0.03}
+                                                               for i, r in enumerate(ODD)])
+    assert odd.rotor_radius is None and odd.rotor_height == 0.03
+    assert [r["radius"] for r in odd.rotors] == [0.1 + 0.01 * i for i in range(4)]
+    assert odd.replace(mass=1.6).rotors[3]["radius"] == 0.13
+    assert odd.replace(rotor_radius=0.1).rotor_radius == 0.1
+    # Refused, named: out of range, not finite, or given both ways.
+    with pytest.raises(ValueError, match="rotor_radius must be >= 0"):
+        Vehicle(**own, rotor_radius=-0.1)
+    with pytest.raises(ValueError, match="rotor_height must lie in"):
+        Vehicle(**own, rotor_height=2e3)
+    with pytest.raises(ValueError, match=r"rotors\[1\]\.z must be finite"):
+        Vehicle(mass=1.5, inertia=[0.3, 0.3, 0.4], rotors=[{**r, "z": math.nan if i == 1 else 0.0}
+                                                          for i, r in enumerate(ODD)])
+    with pytest.raises(ValueError, match=r"rotors\[2\]\.radius must lie in"):
+        Vehicle(mass=1.5, inertia=[0.3, 0.3, 0.4], rotors=[{**r, "radius": 5e3 if i == 2 else None}
+                                                          for i, r in enumerate(ODD)])
+    with pytest.raises(TypeError, match="give each rotor's radius and z"):
+        Vehicle(mass=1.5, inertia=[0.3, 0.3, 0.4], rotors=ODD, rotor_radius=0.1)
+    # They cross pickles, reprs and files to the bit.
+    for w in (v, odd):
+        assert pickle.loads(pickle.dumps(w)) == w and eval(repr(w), {"Vehicle": Vehicle}) == w
 
 
 @pytest.mark.parametrize("name", ["crazyflie", "hummingbird"])
@@ -225,7 +271,10 @@ def test_presets_wrench_matches_rotorpys_own_code(name):
 
 
 def test_vehicle_files_round_trip_to_the_bit(tmp_path):
-    for v in [QB, QB.replace(layout="x"), Vehicle.crazyflie(), Vehicle.hummingbird(),
+    odd = Vehicle(mass=1.5, inertia=[0.3, 0.3, 0.4], rotors=[{**r, "radius": 0.1 + 0.01 * i, "z": 0.03 * (i == 3)}
+                                                               for i, r in enumerate(ODD)])
+    for v in [QB, QB.replace(layout="x"), Vehicle.crazyflie(), Vehicle.hummingbird(), odd, VEHICLES["odd"],
+              QB.replace(rotor_height=-0.02, rotor_radius=0.0),
               QB.replace(mass=0.8, inertia=[[0.01, 0.001, 0], [0.001, 0.012, 0], [0, 0, 0.02]])]:
         f = tmp_path / "v.toml"
         v.to_file(f)

@@ -77,7 +77,9 @@ class Vehicle:
         arm: float | None = None,
         g: float = 9.81,
         layout: str | None = None,
-        rotors: Sequence[Mapping[str, float | bool]] | None = None,
+        rotors: Sequence[Mapping[str, float | bool | None]] | None = None,
+        rotor_radius: float | None = None,
+        rotor_height: float | None = None,
     ) -> Vehicle: ...
     @staticmethod
     def qball2() -> Vehicle: ...
@@ -103,7 +105,9 @@ class Vehicle:
         arm: float | None = None,
         g: float | None = None,
         layout: str | None = None,
-        rotors: Sequence[Mapping[str, float | bool]] | None = None,
+        rotors: Sequence[Mapping[str, float | bool | None]] | None = None,
+        rotor_radius: float | None = None,
+        rotor_height: float | None = None,
     ) -> Vehicle: ...
     @property
     def mass(self) -> float: ...
@@ -119,6 +123,10 @@ class Vehicle:
     def g(self) -> float: ...
     @property
     def layout(self) -> str | None: ...
+    @property
+    def rotor_radius(self) -> float | None: ...
+    @property
+    def rotor_height(self) -> float | None: ...
     @property
     def rotors(self) -> list[dict[str, Any]]: ...
     @property

@@ -66,13 +66,15 @@ class TuningWarning(FlightWarning):
 
 def vehicle_record(v: Vehicle) -> dict[str, Any]:
     """The vehicle's parameters as plain numbers (what the fingerprint hashes): mass, inertia,
-    cT, cQ, arm, g, and its layout when not the plus or its rotors when given one by one."""
+    cT, cQ, arm, g, and its layout when not the plus or its rotors when given one by one. The
+    rotors' radii and hub heights are left out: no controller sees them (only the plant's
+    ground effect and drag do), so gains tuned for a vehicle hold whatever they are."""
     if not isinstance(v, Vehicle):
         raise TypeError(f"vehicle must be a quadarc.Vehicle, got {type(v).__name__}")
     rec: dict[str, Any] = {"mass": v.mass, "inertia": [[float(x) for x in row] for row in v.inertia], "ct": v.ct,
                            "cq": v.cq, "arm": v.arm, "g": v.g}
     if v.layout is None:
-        rec["rotors"] = v.rotors
+        rec["rotors"] = [{k: r[k] for k in ("x", "y", "ccw", "ct", "cq")} for r in v.rotors]
     elif v.layout != "plus":
         rec["layout"] = v.layout
     return rec

@@ -19,7 +19,7 @@ from quadarc import _core, plotting, reference, ulog
 from quadarc._files import atomic_write
 from quadarc._json import from_json, to_json
 from quadarc.scenario import Scenario
-from quadarc.scenario_file import ScenarioFileError, scenario_from_dict, scenario_to_dict
+from quadarc.scenario_file import ScenarioFileError, scenario_from_dict, scenario_to_dict, upgrade_run_scenario
 
 __all__ = ["STATE_NAMES", "FlightResult", "RunFileError", "run_file"]
 
@@ -268,7 +268,7 @@ class FlightResult:
                 entries = members(zf, "log", log or [])
                 meta = dict(blob, log=None if log is None else entries)
                 if trajectory is not None:
-                    meta.update(version=VERSION, trajectory=members(zf, "trajectory", trajectory))
+                    meta.update(version=max(meta["version"], 3), trajectory=members(zf, "trajectory", trajectory))
                 zf.writestr(RUN_MEMBER, json.dumps(meta, indent=2, sort_keys=True))
 
         return atomic_write(p, fill)
@@ -314,7 +314,10 @@ class FlightResult:
         scenario = None
         if meta.get("scenario") is not None:
             try:
-                scenario = scenario_from_dict(meta["scenario"])
+                d = meta["scenario"]
+                if meta["version"] < 4 and isinstance(d, dict):
+                    d = upgrade_run_scenario(d)
+                scenario = scenario_from_dict(d)
             except (ScenarioFileError, TypeError, ValueError) as e:
                 raise RunFileError(f"{f}: its scenario does not load: {e}") from None
         listed = {}
@@ -388,9 +391,13 @@ RUN_MEMBER = "run.json"
 #: Format versions: 1 name, metrics, info and logs; 2 adds the scenario flown and the quadarc
 #: version that wrote the run (a version-1 run loads with ``scenario`` None); 3 adds the
 #: scenario's trajectory, sampled on the control grid (``trajectory``: one ``trajectory/<i>.npy``
-#: per array of quadarc.reference.flat_arrays). A run without a trajectory is written as
-#: version 2, which quadarc before version 3 reads.
-FORMAT, VERSION = "quadarc-run", 3
+#: per array of quadarc.reference.flat_arrays); 4: the scenario's vehicle gives its rotors'
+#: radius and hub height (``rotor_radius``, ``rotor_height``, or each rotor's ``radius`` and
+#: ``z``), which were ground effect's before (a run of an earlier version loads with them moved
+#: there: ``scenario_file.upgrade_run_scenario``). A run with a scenario is written as version
+#: 4 (its vehicle always gives its rotors' radius and height), one without as version 2, which
+#: quadarc before version 3 reads.
+FORMAT, VERSION = "quadarc-run", 4
 #: What load reads, checked from the zip's headers before anything is read (save refuses more):
 #: the run.json member's size, its nesting, the number of log arrays and their total size.
 MAX_JSON_BYTES = 16 * 2**20
@@ -487,9 +494,10 @@ def _run_json(r: FlightResult) -> dict:
     """The run's name, metrics and info as they go into run.json, checked as load checks them;
     a trajectory goes beside it, sampled (``save``)."""
     sc = r.scenario
-    meta = {"format": FORMAT, "version": 2, "quadarc_version": _core.__version__, "name": r.name,
-            "metrics": to_json(r.metrics), "info": to_json(r.info),
-            "scenario": None if sc is None else to_json(scenario_to_dict(sc.replace(trajectory=None)))}
+    scenario = None if sc is None else to_json(scenario_to_dict(sc.replace(trajectory=None)))
+    meta = {"format": FORMAT, "version": 2 if scenario is None else 4,
+            "quadarc_version": _core.__version__, "name": r.name,
+            "metrics": to_json(r.metrics), "info": to_json(r.info), "scenario": scenario}
     try:
         text = json.dumps(meta, sort_keys=True)
     except (TypeError, ValueError) as e:

@@ -179,8 +179,17 @@ VEHICLE_KEYS = (
     Key("g", "number", "m/s²", None, "gravitational acceleration"),
     Key("layout", "layout", "", None, "four equal rotors (ct, cq, arm) in the paper's \"plus\" or the autopilots' \"x\""),
     Key("rotors", "rotors", "", None, "instead of ct, cq, arm and layout: four tables x, y (m, x forward, y left), "
-        "ccw (true if counter-clockwise seen from above), ct (N), cq (N m)"),
+        "ccw (true if counter-clockwise seen from above), ct (N), cq (N m), and optionally z (m, the hub's height "
+        "above the centre of mass, default 0) and radius (m; ground effect needs it)"),
+    Key("rotor_radius", "number", "m", None, "every rotor's radius, with ct, cq, arm (ground effect needs it): a "
+        "table that gives ct, cq or arm without it has rotors of no known radius (0), one that gives none of them "
+        "keeps the base's rotors and their radius (the QBall2's 0.127)"),
+    Key("rotor_height", "number", "m", None, "every rotor's hub height above the centre of mass along body z, with "
+        "ct, cq, arm: 0 when a table gives ct, cq or arm without it, else the base's (the QBall2's 0)"),
 )
+
+#: The keys that describe a table's own rotors (its radius then is its own, not the base's).
+OWN_ROTORS = ("ct", "cq", "arm")
 
 #: Event keys.
 EVENT_KEYS = (
@@ -387,8 +396,15 @@ def _channel(d: Any, where: str) -> Channel:
 
 def _vehicle(v: Any, base: Vehicle, where: str) -> Vehicle:
     _check(v, {k.name for k in VEHICLE_KEYS}, where)
+    changes = {k: v[k] for k in v}
+    if any(k in v for k in OWN_ROTORS) and "rotors" not in v:
+        # Other rotors than the base's: their radius is what the table says, not the base's
+        # (a hand-written Crazyflie-sized table would otherwise fly ground effect on 5-inch
+        # rotors); not known, and the plane through the centre of mass, if it says nothing.
+        changes.setdefault("rotor_radius", 0.0)
+        changes.setdefault("rotor_height", 0.0)
     try:
-        return base.replace(**{k: v[k] for k in v})
+        return base.replace(**changes)
     except (TypeError, ValueError) as e:
         msg = str(e)
         # "mass must be > 0" names the key: vehicle.mass must be > 0 (rotors[2].ct as well).
@@ -482,13 +498,48 @@ def _plain(v: Any) -> Any:
 def _vehicle_dict(v: Vehicle) -> dict[str, Any]:
     d: dict[str, Any] = {"mass": v.mass, "inertia": v.inertia.tolist()}
     if v.layout is None:
-        d["rotors"] = v.rotors
+        # A radius not known is left out (TOML has no null).
+        d["rotors"] = [{k: x for k, x in r.items() if x is not None} for r in v.rotors]
     else:
         d.update(ct=v.ct, cq=v.cq, arm=v.arm)
         if v.layout != "plus":
             d["layout"] = v.layout
+        # Both always: a table reads as the QBall2 with its keys changed, and a radius left out
+        # would read back as the QBall2's (0 is "not known").
+        d["rotor_radius"] = v.rotor_radius or 0.0
+        d["rotor_height"] = v.rotor_height
     d["g"] = v.g
     return d
+
+
+#: Where ground effect's keys of run files before version 4 went: each rotor's radius and hub
+#: height became the vehicle's, and the old defaults were the QBall2's 0.127 m and 0 m.
+MOVED_GROUND_EFFECT_KEYS = {"rotor_radius": ("radius", 0.127), "rotor_height": ("z", 0.0)}
+
+
+def upgrade_run_scenario(d: Mapping[str, Any]) -> dict[str, Any]:
+    """A scenario of a run file before version 4 in today's keys: ground effect's
+    ``rotor_radius`` and ``rotor_height`` (given, or their defaults then) moved into the vehicle,
+    so that the run's vehicle and parameters are the ones it was flown with. Flown again it
+    takes each rotor's own ratio (docs/derivation.md §20), so a run recorded with ground effect
+    under one ratio for the four rotors does not replay to the bit. Anything else is left for
+    ``scenario_from_dict`` to check."""
+    out = dict(d)
+    ge = out.get("ground_effect")
+    if not isinstance(ge, Mapping):
+        return out
+    ge = dict(ge)
+    moved = {key: ge.pop(old, default) for old, (key, default) in MOVED_GROUND_EFFECT_KEYS.items()}
+    out["ground_effect"] = ge
+    vehicle = out.get("vehicle")
+    vehicle = dict(vehicle) if isinstance(vehicle, Mapping) else {}
+    if isinstance(vehicle.get("rotors"), list):
+        vehicle["rotors"] = [{**r, **moved} if isinstance(r, Mapping) else r for r in vehicle["rotors"]]
+    else:
+        vehicle.update(rotor_radius=moved["radius"], rotor_height=moved["z"])
+    out["vehicle"] = vehicle
+    return out
+
 
 
 def _tagged_dict(obj: Any) -> dict[str, Any]:

@@ -228,6 +228,13 @@ def _tagged(table: Mapping[str, tuple[type, tuple[Key, ...]]], old: bool) -> dic
     return {"oneOf": forms}
 
 
+#: A rotor's hub height and radius (m): arc-core's airframe::ROTOR_SIZE_MAX bounds both; a
+#: radius of 0 is "not known".
+HEIGHT = {"type": "number", "exclusiveMinimum": -1e3, "exclusiveMaximum": 1e3}
+RADIUS = {"type": "number", "minimum": 0, "maximum": 1e3}
+PLANE = {"rotor_radius": RADIUS, "rotor_height": HEIGHT}
+
+
 def _vehicle(doc: str) -> dict[str, Any]:
     qb = Vehicle.qball2()
     props = {}
@@ -244,12 +251,20 @@ def _vehicle(doc: str) -> dict[str, Any]:
                                     "y": {**num, "description": "m, left"},
                                     "ccw": {"type": "boolean", "description": "counter-clockwise seen from above"},
                                     "ct": {**pos, "description": "thrust at full command (N)"},
-                                    "cq": {**pos, "description": "reaction torque at full command (N m)"}}}
+                                    "cq": {**pos, "description": "reaction torque at full command (N m)"},
+                                    "z": {**HEIGHT, "description": "m, up: the hub's height above the centre of "
+                                          "mass", "default": 0.0},
+                                    "radius": {**RADIUS, "description": "m: the rotor's radius (ground effect "
+                                               "needs it)"}}}
             props[k.name] = {"type": "array", "items": rotor, "minItems": 4, "maxItems": 4,
                              "description": k.doc}
             continue
         s = _key_schema(k)
         s["exclusiveMinimum"] = 0
+        if k.name in PLANE:
+            s = {**_key_schema(k), **PLANE[k.name], "default": getattr(qb, k.name)}
+            props[k.name] = s
+            continue
         if k.type == "inertia":
             s = {"anyOf": s["anyOf"], "description": s["description"], "default": qb.inertia.tolist()}
         else:
@@ -479,8 +494,13 @@ def reference() -> str:
     lines += _md_table("[rotor_lag]", p["rotor_lag"]["properties"],
                        intro="Present: rotor dynamics with these overrides (`quadarc.rotor_lag_defaults()`).")
     lines += _md_table("[ground_effect]", p["ground_effect"]["properties"],
-                       intro="Present: ground effect, T_IGE/T_OGE = 1/(1 − (R/4z)²), with these overrides "
-                             "(`quadarc.ground_effect_defaults()`, docs/derivation.md §20); absent: none.")
+                       intro="Present: ground effect, T_IGE/T_OGE = 1/(1 − (R/4z)²) for each rotor at its own "
+                             "hub's height z above the floor, R its radius (`[vehicle]` `rotor_radius` and "
+                             "`rotor_height`, or each rotor's `radius` and `z`: a vehicle without rotor radii is "
+                             "refused), with these overrides (`quadarc.ground_effect_defaults()`, "
+                             "docs/derivation.md §20); absent: none. Before run files of version 4, `rotor_radius` "
+                             "and `rotor_height` were keys of this table: a scenario file that gives them here is "
+                             "refused, naming where they went.")
     lines += _md_table("[drag]", p["drag"]["properties"],
                        intro="Present: parasitic drag and rotor H-force in RotorPy's form, against the wind, with these "
                              "overrides (`quadarc.drag_defaults()`, docs/derivation.md §20); absent: none.")

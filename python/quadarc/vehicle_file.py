@@ -2,8 +2,9 @@
 
 The keys are ``quadarc.Vehicle``'s arguments, at the top level or in a ``[vehicle]`` table (so a
 scenario file's ``[vehicle]`` table is a vehicle file too): ``mass``, ``inertia`` (its diagonal
-or 3×3), ``g`` and either ``ct``, ``cq``, ``arm`` with ``layout`` ("plus" or "x") or ``rotors``
-(four tables ``x``, ``y``, ``ccw``, ``ct``, ``cq``). docs/vehicles.md has an example. What
+or 3×3), ``g`` and either ``ct``, ``cq``, ``arm`` with ``layout`` ("plus" or "x") and optionally
+``rotor_radius`` and ``rotor_height``, or ``rotors`` (four tables ``x``, ``y``, ``ccw``, ``ct``,
+``cq`` and optionally ``z`` and ``radius``). docs/vehicles.md has an example. What
 ``to_file`` writes loads back as the same vehicle, bit for bit (floats are written as Python's
 ``repr``, which round-trips).
 """

@@ -1,7 +1,9 @@
 //! The airframe: four rotors from data and the allocation they give, in w² units.
 //!
-//! Each rotor has a hub position (x forward, y left, in the body frame of the centre of mass),
-//! a turn, and its thrust and reaction torque at full command (cT, cQ; docs/derivation.md §2).
+//! Each rotor has a hub position (x forward, y left, z up, in the body frame of the centre of
+//! mass), a turn, its thrust and reaction torque at full command (cT, cQ; docs/derivation.md §2)
+//! and its radius. The allocation needs x, y, the turn and the constants; the hub's height z and
+//! the radius are the plant's, for ground effect and the rotors' drag (docs/derivation.md §20).
 //! The rotors' wrench is A w², A's rows thrust, τx, τy, τz and column i
 //! (cT_i, y_i cT_i, −x_i cT_i, ∓cQ_i) (− for a counter-clockwise rotor: its reaction turns the
 //! body clockwise). The virtual inputs are u = N w² with N = diag(k)⁻¹ A, k_j the largest |A_ji|
@@ -9,7 +11,7 @@
 //! §21), so u stays in w² units and N⁻¹ maps it back to the rotors. For the paper's plus layout
 //! N is eq. (12)'s M0 (its τx row corrected) and k = (cT, d cT, d cT, cQ).
 
-use crate::error::{finite, positive, Error};
+use crate::error::{finite, non_negative, positive, Error};
 use crate::math::{abs, atan2, max, min};
 
 /// Four rotor commands w_i (normalised rotor speed = PWM, dimensionless).
@@ -23,12 +25,17 @@ pub struct Rotor {
     pub x: f64,
     /// Hub position along body y (left), m.
     pub y: f64,
+    /// Hub height along body z (up) above the centre of mass, m: the rotor plane's.
+    pub z: f64,
     /// True if the rotor turns counter-clockwise seen from above.
     pub ccw: bool,
     /// Thrust at full command (N).
     pub ct: f64,
     /// Reaction torque at full command (N m).
     pub cq: f64,
+    /// Rotor (propeller) radius, m; 0 when not known. Only ground effect needs it, and a plant
+    /// that models ground effect refuses a vehicle with a rotor of radius 0.
+    pub radius: f64,
 }
 
 /// A symmetric layout of four equal rotors at one distance from the centre.
@@ -43,9 +50,17 @@ pub enum Layout {
 }
 
 impl Layout {
-    /// Its four rotors with thrust `ct`, torque `cq` at distance `arm` from the centre.
+    /// Its four rotors with thrust `ct`, torque `cq` at distance `arm` from the centre, in the
+    /// plane of the centre of mass, radius not given.
     pub fn rotors(self, ct: f64, cq: f64, arm: f64) -> [Rotor; 4] {
-        let r = |x: f64, y: f64, ccw: bool| Rotor { x, y, ccw, ct, cq };
+        let r = |x: f64, y: f64, ccw: bool| Rotor {
+            x,
+            y,
+            ccw,
+            ct,
+            cq,
+            ..Rotor::default()
+        };
         match self {
             Layout::Plus => [
                 r(-arm, 0.0, false),
@@ -103,12 +118,72 @@ impl Rotor {
     }
 }
 
-const ROTOR_FIELDS: [[&str; 4]; 4] = [
-    ["rotors[0].x", "rotors[0].y", "rotors[0].ct", "rotors[0].cq"],
-    ["rotors[1].x", "rotors[1].y", "rotors[1].ct", "rotors[1].cq"],
-    ["rotors[2].x", "rotors[2].y", "rotors[2].ct", "rotors[2].cq"],
-    ["rotors[3].x", "rotors[3].y", "rotors[3].ct", "rotors[3].cq"],
+/// Each rotor's fields as errors name them: x, y, z, ct, cq, radius.
+const ROTOR_FIELDS: [[&str; 6]; 4] = [
+    [
+        "rotors[0].x",
+        "rotors[0].y",
+        "rotors[0].z",
+        "rotors[0].ct",
+        "rotors[0].cq",
+        "rotors[0].radius",
+    ],
+    [
+        "rotors[1].x",
+        "rotors[1].y",
+        "rotors[1].z",
+        "rotors[1].ct",
+        "rotors[1].cq",
+        "rotors[1].radius",
+    ],
+    [
+        "rotors[2].x",
+        "rotors[2].y",
+        "rotors[2].z",
+        "rotors[2].ct",
+        "rotors[2].cq",
+        "rotors[2].radius",
+    ],
+    [
+        "rotors[3].x",
+        "rotors[3].y",
+        "rotors[3].z",
+        "rotors[3].ct",
+        "rotors[3].cq",
+        "rotors[3].radius",
+    ],
 ];
+
+/// The largest |z| and radius accepted (m): beyond them a number is a unit mistake.
+pub const ROTOR_SIZE_MAX: f64 = 1e3;
+
+/// The rotor plane's height `z` (|z| < [`ROTOR_SIZE_MAX`]) and a radius (0 for not known, or
+/// in (0, [`ROTOR_SIZE_MAX`]]), named `nz` and `nr`.
+pub(crate) fn rotor_plane(
+    nz: &'static str,
+    z: f64,
+    nr: &'static str,
+    radius: f64,
+) -> Result<(), Error> {
+    finite(nz, z)?;
+    if abs(z) >= ROTOR_SIZE_MAX {
+        return Err(Error::OutOfRange {
+            field: nz,
+            value: z,
+            min: -ROTOR_SIZE_MAX,
+            max: ROTOR_SIZE_MAX,
+        });
+    }
+    if non_negative(nr, radius)? > ROTOR_SIZE_MAX {
+        return Err(Error::OutOfRange {
+            field: nr,
+            value: radius,
+            min: 0.0,
+            max: ROTOR_SIZE_MAX,
+        });
+    }
+    Ok(())
+}
 
 /// The largest ‖N‖∞‖N⁻¹‖∞ accepted (the plus layout's and the X's are 4).
 const MAX_CONDITION: f64 = 1e6;
@@ -184,15 +259,17 @@ pub struct Allocation {
 }
 
 impl Allocation {
-    /// The allocation of `rotors` (validated: finite positions, thrust and torque constants
-    /// > 0, N invertible, every rotor carrying a positive share of the hover thrust).
+    /// The allocation of `rotors` (validated: finite positions, positive thrust and torque
+    /// constants, hub heights and radii in range ([`ROTOR_SIZE_MAX`]), N invertible, every
+    /// rotor carrying a positive share of the hover thrust).
     pub fn new(rotors: [Rotor; 4]) -> Result<Self, Error> {
         for (r, names) in rotors.iter().zip(&ROTOR_FIELDS) {
-            let [nx, ny, nct, ncq] = *names;
+            let [nx, ny, nz, nct, ncq, nr] = *names;
             finite(nx, r.x)?;
             finite(ny, r.y)?;
             positive(nct, r.ct)?;
             positive(ncq, r.cq)?;
+            rotor_plane(nz, r.z, nr, r.radius)?;
         }
         let cols = rotors.map(|r| r.wrench());
         for v in cols.iter().flatten() {
@@ -286,6 +363,15 @@ impl Allocation {
     /// The rotors it was built from.
     pub fn rotors(&self) -> &[Rotor; 4] {
         &self.rotors
+    }
+
+    /// Every rotor's hub height `z` and radius set (validated by the caller): neither enters
+    /// N, so the matrices stay as they are, bit for bit.
+    pub(crate) fn set_rotor_plane(&mut self, z: f64, radius: f64) {
+        for r in &mut self.rotors {
+            r.z = z;
+            r.radius = radius;
+        }
     }
 
     /// k: the largest thrust, τx, τy and τz one rotor gives at full command (N, N m).

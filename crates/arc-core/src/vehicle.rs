@@ -7,7 +7,7 @@
 
 use nalgebra::Matrix3;
 
-use crate::airframe::{Allocation, Layout, Rotor};
+use crate::airframe::{rotor_plane, Allocation, Layout, Rotor};
 use crate::error::{finite, positive, Error};
 
 /// Four equal rotors in a named layout, as they were given (for files and reprs).
@@ -47,7 +47,9 @@ const HOVER_FIELD_ROTORS: &str =
 
 impl Vehicle {
     /// The QBall2 of the paper's Section IV: m = 1.73 kg, Ixx = Iyy = 0.3 kg m², Izz = 0.4 kg m²,
-    /// cT = 12 N, cQ = 0.4 N m, d = 0.2 m, g = 9.81 m/s², plus layout.
+    /// cT = 12 N, cQ = 0.4 N m, d = 0.2 m, g = 9.81 m/s², plus layout; rotor radius 0.127 m
+    /// (10-inch propellers, the cable issue's figure: docs/derivation.md §20), the rotor plane
+    /// taken through the centre of mass (not measured).
     pub fn qball2() -> Self {
         let uniform = Uniform {
             layout: Layout::Plus,
@@ -55,11 +57,13 @@ impl Vehicle {
             cq: 0.4,
             arm: 0.2,
         };
+        let mut allocation = Allocation::plus(uniform.ct, uniform.cq, uniform.arm);
+        allocation.set_rotor_plane(0.0, 0.127);
         Self {
             mass: 1.73,
             inertia: Matrix3::from_diagonal(&nalgebra::Vector3::new(0.3, 0.3, 0.4)),
             g: 9.81,
-            allocation: Allocation::plus(uniform.ct, uniform.cq, uniform.arm),
+            allocation,
             uniform: Some(uniform),
         }
     }
@@ -73,6 +77,8 @@ impl Vehicle {
     /// (its rotor_directions [1, −1, 1, −1], +1 clockwise seen from above). RotorPy's file cites
     /// Förster's system identification (ETH 2015), whose own numbers (the Bitcraze firmware's:
     /// inertia 16.6e-6/16.6e-6/29.3e-6, arm 0.046 m, mass 0.029 kg) differ: these are RotorPy's.
+    /// RotorPy gives no rotor radius: 0.0225 m is RotorS's (ethz-asl/rotors_simulator,
+    /// rotors_description/urdf/crazyflie2.xacro, `radius_rotor`), the 45 mm propellers'.
     pub fn crazyflie() -> Result<Self, Error> {
         Self::rotorpy_x(
             0.03,
@@ -81,6 +87,7 @@ impl Vehicle {
             2.3e-8,
             7.8e-10,
             2500.0,
+            0.0225,
         )
     }
 
@@ -89,7 +96,8 @@ impl Vehicle {
     /// 7991501): m = 0.5 kg, I = diag(3.65e-3, 3.68e-3, 7.03e-3) kg m², arm 0.17 m, k_eta =
     /// 5.57e-6, k_m = 1.36e-7, ω_max = 1500 rad/s (cT = 12.5325 N, cQ = 0.306 N m), X layout in
     /// RotorPy's order as for [`Vehicle::crazyflie`]. RotorPy's ω_max gives a thrust-to-weight
-    /// of 10.2 (RotorS's model of the same vehicle: 3.6), so it hovers at w² ≈ 0.098.
+    /// of 10.2 (RotorS's model of the same vehicle: 3.6), so it hovers at w² ≈ 0.098. Rotor
+    /// radius 0.10 m (its `rotor_radius`).
     pub fn hummingbird() -> Result<Self, Error> {
         Self::rotorpy_x(
             0.5,
@@ -98,11 +106,13 @@ impl Vehicle {
             5.57e-6,
             1.36e-7,
             1500.0,
+            0.10,
         )
     }
 
-    /// RotorPy's X: rotor_pos r1..r4 = d·(c, c), d·(c, −c), d·(−c, −c), d·(−c, c),
+    /// RotorPy's X: rotor_pos r1..r4 = d·(c, c, 0), d·(c, −c, 0), d·(−c, −c, 0), d·(−c, c, 0),
     /// c = 0.70710678118 (its literal), directions [1, −1, 1, −1], g = 9.81.
+    #[allow(clippy::too_many_arguments)]
     fn rotorpy_x(
         mass: f64,
         inertia: [f64; 3],
@@ -110,6 +120,7 @@ impl Vehicle {
         k_eta: f64,
         k_m: f64,
         omega_max: f64,
+        radius: f64,
     ) -> Result<Self, Error> {
         // RotorPy's literal, not FRAC_1_SQRT_2: the source's numbers, to the bit.
         #[allow(clippy::approx_constant)]
@@ -118,9 +129,11 @@ impl Vehicle {
         let r = |x: f64, y: f64, ccw: bool| Rotor {
             x: arm * x,
             y: arm * y,
+            z: 0.0,
             ccw,
             ct,
             cq,
+            radius,
         };
         let rotors = [
             r(C, C, false),
@@ -167,7 +180,7 @@ impl Vehicle {
         Self::build(mass, inertia, rotors, g, Some(uniform))
     }
 
-    /// A vehicle with four rotors anywhere ([`Rotor`]: position, turn, constants).
+    /// A vehicle with four rotors anywhere ([`Rotor`]: position, turn, constants, radius).
     pub fn from_rotors(
         mass: f64,
         inertia: Matrix3<f64>,
@@ -204,6 +217,15 @@ impl Vehicle {
         }
         positive(hover, v.hover_collective())?;
         Ok(v)
+    }
+
+    /// This vehicle with every rotor's plane `z` m above the centre of mass along body z and
+    /// every rotor's radius `radius` m (0: not known): |z| < 1000, radius in [0, 1000]. Neither
+    /// changes the allocation or Θ; ground effect and the rotors' drag use them.
+    pub fn with_rotor_plane(mut self, z: f64, radius: f64) -> Result<Self, Error> {
+        rotor_plane("rotor_height", z, "rotor_radius", radius)?;
+        self.allocation.set_rotor_plane(z, radius);
+        Ok(self)
     }
 
     /// Mass (kg).

@@ -38,8 +38,11 @@
 // `ArcVehicle` grows by `layout`, `reserved` and `rotors` (`ARC_LAYOUT_*`), `ArcConfig` and
 // `ArcPx4Config` by the model's `rotors`; `arc_motor_order` and `_px4` match the vehicle's
 // rotors; the storage sizes grow (`ARC_CONTROLLER_STORAGE`, `ARC_PLANT_STORAGE`,
-// `ARC_PX4_STORAGE`).
-#define ARC_FFI_ABI_VERSION 8
+// `ARC_PX4_STORAGE`). 9: each rotor's radius and hub height are the vehicle's: `ArcRotor`
+// grows by `z` and `radius`, `ArcVehicle` by `rotor_height` and `rotor_radius`, and
+// `ArcGroundEffect` loses its `rotor_radius` and `rotor_height` (ground effect takes each rotor
+// at its own hub, and `arc_plant_set_air` refuses it for a vehicle without rotor radii).
+#define ARC_FFI_ABI_VERSION 9
 
 // `ArcVehicle.layout`: the paper's plus, four equal rotors from `ct`, `cq`, `arm`.
 #define ARC_LAYOUT_PLUS 0
@@ -187,17 +190,22 @@ typedef struct ArcPx4Controller ArcPx4Controller;
 // A reference generator (setpoints through the 8th-order prefilter) in caller memory (opaque).
 typedef struct ArcReferenceGenerator ArcReferenceGenerator;
 
-// One rotor (new in ABI version 8): hub position in the body frame (x forward, y left, m),
-// its turn and its thrust and reaction torque at full command.
+// One rotor (new in ABI version 8; `z` and `radius` new in 9): hub position in the body frame
+// (x forward, y left, z up, m), its turn, its thrust and reaction torque at full command and
+// its radius.
 typedef struct ArcRotor {
   // Hub position along body x (forward), m.
   double x;
   // Hub position along body y (left), m.
   double y;
+  // Hub height along body z (up) above the centre of mass, m, |z| < 1000.
+  double z;
   // Thrust at full command (N), > 0.
   double ct;
   // Reaction torque at full command (N m), > 0.
   double cq;
+  // Rotor radius, m, in [0, 1000]; 0 when not known (ground effect in the plant needs it).
+  double radius;
   // 1 if the rotor turns counter-clockwise seen from above, 0 if clockwise.
   uint32_t ccw;
   // Zero.
@@ -219,6 +227,14 @@ typedef struct ArcVehicle {
   double arm;
   // Gravitational acceleration (m/s²).
   double g;
+  // Height of every rotor's plane above the centre of mass along body z (m), |.| < 1000
+  // (new in ABI version 9; read with `ARC_LAYOUT_PLUS` and `ARC_LAYOUT_X`). What the library
+  // writes: the rotors' mean.
+  double rotor_height;
+  // Every rotor's radius (m), in [0, 1000], 0 when not known: ground effect in the plant
+  // needs it (new in ABI version 9; read as `rotor_height`). What the library writes: the
+  // rotors' mean.
+  double rotor_radius;
   // How the rotors are given (new in ABI version 8): `ARC_LAYOUT_PLUS` or `ARC_LAYOUT_X`,
   // four equal rotors from `ct`, `cq`, `arm`; `ARC_LAYOUT_ROTORS`, each from `rotors`. What
   // the library writes always has all of them, `ct`, `cq`, `arm` the rotors' means.
@@ -469,12 +485,9 @@ typedef struct ArcLoad {
 } ArcLoad;
 
 // Ground effect on the rotors (arc-core's `GroundEffectConfig` table in order,
-// docs/derivation.md §20). Get the defaults from `arc_ground_effect_default`.
+// docs/derivation.md §20); each rotor's radius and height are the vehicle's (`ArcRotor`, ABI
+// version 9). Get the defaults from `arc_ground_effect_default`.
 typedef struct ArcGroundEffect {
-  // Rotor radius R (m), > 0.
-  double rotor_radius;
-  // Height of the rotor plane above the centre of mass along body z (m).
-  double rotor_height;
   // The ratio is taken at no less than this many rotor radii above the floor, > 1/4.
   double min_height;
 } ArcGroundEffect;
@@ -1000,8 +1013,9 @@ int32_t arc_ground_effect_default(struct ArcGroundEffect *out);
 int32_t arc_drag_default(struct ArcDrag *out);
 
 // Model ground effect (`ground_effect` not null) and drag (`drag` not null) in the plant, or
-// not (null: off, the paper's plant, the default). Validated: `ARC_ERR_INVALID` names no field
-// but changes nothing.
+// not (null: off, the paper's plant, the default). Validated, and ground effect needs every
+// rotor's radius > 0 in the plant's vehicle (`ArcRotor.radius`): `ARC_ERR_INVALID` names no
+// field but changes nothing.
 //
 // # Safety
 // `p` as for `arc_plant_attach_payload`; `ground_effect` and `drag` null or readable.

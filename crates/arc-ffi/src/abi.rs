@@ -19,8 +19,11 @@ use super::*;
 /// `ArcVehicle` grows by `layout`, `reserved` and `rotors` (`ARC_LAYOUT_*`), `ArcConfig` and
 /// `ArcPx4Config` by the model's `rotors`; `arc_motor_order` and `_px4` match the vehicle's
 /// rotors; the storage sizes grow (`ARC_CONTROLLER_STORAGE`, `ARC_PLANT_STORAGE`,
-/// `ARC_PX4_STORAGE`).
-pub const ARC_FFI_ABI_VERSION: u32 = 8;
+/// `ARC_PX4_STORAGE`). 9: each rotor's radius and hub height are the vehicle's: `ArcRotor`
+/// grows by `z` and `radius`, `ArcVehicle` by `rotor_height` and `rotor_radius`, and
+/// `ArcGroundEffect` loses its `rotor_radius` and `rotor_height` (ground effect takes each rotor
+/// at its own hub, and `arc_plant_set_air` refuses it for a vehicle without rotor radii).
+pub const ARC_FFI_ABI_VERSION: u32 = 9;
 
 /// `ArcVehicle.layout`: the paper's plus, four equal rotors from `ct`, `cq`, `arm`.
 pub const ARC_LAYOUT_PLUS: u32 = 0;

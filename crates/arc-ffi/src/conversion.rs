@@ -18,6 +18,8 @@ impl ArcVehicle {
             cq: v.cq(),
             arm: v.arm(),
             g: v.g(),
+            rotor_height: v.rotors().iter().fold(0.0, |s, r| s + r.z) / 4.0,
+            rotor_radius: v.rotors().iter().fold(0.0, |s, r| s + r.radius) / 4.0,
             layout: match v.uniform().map(|u| u.layout) {
                 Some(Layout::Plus) => ARC_LAYOUT_PLUS,
                 Some(Layout::X) => ARC_LAYOUT_X,
@@ -35,9 +37,12 @@ impl ArcVehicle {
             return Err(ARC_ERR_INVALID);
         }
         let (m, ct, cq, arm, g) = (self.mass, self.ct, self.cq, self.arm, self.g);
+        let (z, radius) = (self.rotor_height, self.rotor_radius);
         match self.layout {
-            ARC_LAYOUT_PLUS => Vehicle::with_layout(Layout::Plus, m, inertia, ct, cq, arm, g),
-            ARC_LAYOUT_X => Vehicle::with_layout(Layout::X, m, inertia, ct, cq, arm, g),
+            ARC_LAYOUT_PLUS => Vehicle::with_layout(Layout::Plus, m, inertia, ct, cq, arm, g)
+                .and_then(|v| v.with_rotor_plane(z, radius)),
+            ARC_LAYOUT_X => Vehicle::with_layout(Layout::X, m, inertia, ct, cq, arm, g)
+                .and_then(|v| v.with_rotor_plane(z, radius)),
             ARC_LAYOUT_ROTORS => Vehicle::from_rotors(m, inertia, rotors_to_core(&self.rotors)?, g),
             _ => return Err(ARC_ERR_INVALID),
         }
@@ -49,8 +54,10 @@ pub(crate) fn rotors_from_core(r: &[Rotor; 4]) -> [ArcRotor; 4] {
     r.map(|r| ArcRotor {
         x: r.x,
         y: r.y,
+        z: r.z,
         ct: r.ct,
         cq: r.cq,
+        radius: r.radius,
         ccw: u32::from(r.ccw),
         reserved: 0,
     })
@@ -65,9 +72,11 @@ pub(crate) fn rotors_to_core(r: &[ArcRotor; 4]) -> Res<[Rotor; 4]> {
         *o = Rotor {
             x: r.x,
             y: r.y,
+            z: r.z,
             ccw: r.ccw == 1,
             ct: r.ct,
             cq: r.cq,
+            radius: r.radius,
         };
     }
     Ok(out)

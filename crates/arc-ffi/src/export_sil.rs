@@ -199,8 +199,9 @@ pub unsafe extern "C" fn arc_drag_default(out: *mut ArcDrag) -> i32 {
 }
 
 /// Model ground effect (`ground_effect` not null) and drag (`drag` not null) in the plant, or
-/// not (null: off, the paper's plant, the default). Validated: `ARC_ERR_INVALID` names no field
-/// but changes nothing.
+/// not (null: off, the paper's plant, the default). Validated, and ground effect needs every
+/// rotor's radius > 0 in the plant's vehicle (`ArcRotor.radius`): `ARC_ERR_INVALID` names no
+/// field but changes nothing.
 ///
 /// # Safety
 /// `p` as for `arc_plant_attach_payload`; `ground_effect` and `drag` null or readable.

@@ -1242,7 +1242,7 @@ fn px4(mem: &mut [u64], cfg: &ArcPx4Config) -> *mut ArcPx4Controller {
 
 #[test]
 fn px4_queries_defaults_and_storage() {
-    assert_eq!(ARC_FFI_ABI_VERSION, 8);
+    assert_eq!(ARC_FFI_ABI_VERSION, 9);
     let (size, align) = (arc_px4_size(), arc_px4_align());
     assert!(size > 16 && size <= ARC_PX4_STORAGE);
     assert!(align.is_power_of_two() && align >= 8 && ARC_STORAGE_ALIGN % align == 0);
@@ -1867,25 +1867,29 @@ fn the_air_in_the_sil_plant_is_the_cores_bit_for_bit() {
         assert_eq!(arc_plant_step(p, sp, &w, 1e-3, sp), ARC_OK);
     }
     assert_eq!(off.step(&[0.0; 12], &w.w, 1e-3).unwrap(), b.s);
-    // Refused, nothing changed: a rotor radius of 0, a clip at the singularity, a negative
-    // drag, a NaN wind.
-    let bad_ge = ArcGroundEffect {
-        rotor_radius: 0.0,
-        ..ge
-    };
-    let clip = ArcGroundEffect {
-        min_height: 0.25,
-        ..ge
-    };
+    // Refused, nothing changed: ground effect on a vehicle without rotor radii, a clip at the
+    // singularity, a negative drag, a NaN wind.
+    let mut bare = block(arc_plant_size());
+    let mut unsized_rotors = qball2();
+    assert_eq!(unsized_rotors.rotor_radius, 0.127);
+    unsized_rotors.rotor_radius = 0.0;
+    let mut q = core::ptr::null_mut();
+    unsafe {
+        let n = bare.len() * 8;
+        let code = arc_plant_init(bare.as_mut_ptr().cast(), n, &unsized_rotors, 1, &mut q);
+        assert_eq!(code, ARC_OK);
+        assert_eq!(
+            arc_plant_set_air(q, &ge, core::ptr::null()),
+            ARC_ERR_INVALID
+        );
+        assert_eq!(arc_plant_set_air(q, core::ptr::null(), &dr), ARC_OK);
+    }
+    let clip = ArcGroundEffect { min_height: 0.25 };
     let bad_dr = ArcDrag {
         rotor_z: -1.0,
         ..dr
     };
     unsafe {
-        assert_eq!(
-            arc_plant_set_air(p, &bad_ge, core::ptr::null()),
-            ARC_ERR_INVALID
-        );
         assert_eq!(
             arc_plant_set_air(p, &clip, core::ptr::null()),
             ARC_ERR_INVALID

@@ -19,6 +19,14 @@ pub struct ArcVehicle {
     pub arm: f64,
     /// Gravitational acceleration (m/s²).
     pub g: f64,
+    /// Height of every rotor's plane above the centre of mass along body z (m), |.| < 1000
+    /// (new in ABI version 9; read with `ARC_LAYOUT_PLUS` and `ARC_LAYOUT_X`). What the library
+    /// writes: the rotors' mean.
+    pub rotor_height: f64,
+    /// Every rotor's radius (m), in [0, 1000], 0 when not known: ground effect in the plant
+    /// needs it (new in ABI version 9; read as `rotor_height`). What the library writes: the
+    /// rotors' mean.
+    pub rotor_radius: f64,
     /// How the rotors are given (new in ABI version 8): `ARC_LAYOUT_PLUS` or `ARC_LAYOUT_X`,
     /// four equal rotors from `ct`, `cq`, `arm`; `ARC_LAYOUT_ROTORS`, each from `rotors`. What
     /// the library writes always has all of them, `ct`, `cq`, `arm` the rotors' means.
@@ -29,8 +37,9 @@ pub struct ArcVehicle {
     pub rotors: [ArcRotor; 4],
 }
 
-/// One rotor (new in ABI version 8): hub position in the body frame (x forward, y left, m),
-/// its turn and its thrust and reaction torque at full command.
+/// One rotor (new in ABI version 8; `z` and `radius` new in 9): hub position in the body frame
+/// (x forward, y left, z up, m), its turn, its thrust and reaction torque at full command and
+/// its radius.
 #[repr(C)]
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct ArcRotor {
@@ -38,10 +47,14 @@ pub struct ArcRotor {
     pub x: f64,
     /// Hub position along body y (left), m.
     pub y: f64,
+    /// Hub height along body z (up) above the centre of mass, m, |z| < 1000.
+    pub z: f64,
     /// Thrust at full command (N), > 0.
     pub ct: f64,
     /// Reaction torque at full command (N m), > 0.
     pub cq: f64,
+    /// Rotor radius, m, in [0, 1000]; 0 when not known (ground effect in the plant needs it).
+    pub radius: f64,
     /// 1 if the rotor turns counter-clockwise seen from above, 0 if clockwise.
     pub ccw: u32,
     /// Zero.
@@ -293,14 +306,11 @@ pub struct ArcCable {
 }
 
 /// Ground effect on the rotors (arc-core's `GroundEffectConfig` table in order,
-/// docs/derivation.md §20). Get the defaults from `arc_ground_effect_default`.
+/// docs/derivation.md §20); each rotor's radius and height are the vehicle's (`ArcRotor`, ABI
+/// version 9). Get the defaults from `arc_ground_effect_default`.
 #[repr(C)]
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct ArcGroundEffect {
-    /// Rotor radius R (m), > 0.
-    pub rotor_radius: f64,
-    /// Height of the rotor plane above the centre of mass along body z (m).
-    pub rotor_height: f64,
     /// The ratio is taken at no less than this many rotor radii above the floor, > 1/4.
     pub min_height: f64,
 }

@@ -174,6 +174,8 @@ real_args! {
     arg_arm, opt_arm => "arm";
     arg_g, opt_g => "g";
     arg_dt, opt_dt => "dt";
+    arg_rotor_radius, opt_rotor_radius => "rotor_radius";
+    arg_rotor_height, opt_rotor_height => "rotor_height";
 }
 
 /// `substeps`: an integer in [1, 2³² − 1].

@@ -8,8 +8,8 @@ use pyo3::types::{PyDict, PyMapping, PyTuple};
 use arc_core::airframe::{Layout, Rotor};
 
 use crate::arrays::{
-    arg_g, arg_mass, boolean, matrix3, opt_arm, opt_cq, opt_ct, opt_g, opt_mass, real, string,
-    type_name, vector,
+    arg_g, arg_mass, boolean, matrix3, opt_arm, opt_cq, opt_ct, opt_g, opt_mass, opt_rotor_height,
+    opt_rotor_radius, real, string, type_name, vector,
 };
 use crate::errors::{param, ParameterError};
 
@@ -82,13 +82,13 @@ fn layout_named(obj: &Bound<'_, PyAny>) -> PyResult<Layout> {
 const LAYOUTS: [Layout; 2] = [Layout::Plus, Layout::X];
 
 /// `rotors`: four mappings with keys x, y (m, body frame, x forward, y left), ccw (bool), ct (N),
-/// cq (N m).
+/// cq (N m), and optionally z (m, up; default 0) and radius (m; None or missing: not known).
 fn rotors_arg(obj: &Bound<'_, PyAny>) -> PyResult<[Rotor; 4]> {
     let items: Vec<Bound<'_, PyAny>> = obj
         .try_iter()
         .map_err(|_| {
             PyTypeError::new_err(format!(
-                "rotors must be a sequence of 4 mappings (x, y, ccw, ct, cq), got {}",
+                "rotors must be a sequence of 4 mappings ({KEYS_IN_WORDS}), got {}",
                 type_name(obj)
             ))
         })?
@@ -103,17 +103,17 @@ fn rotors_arg(obj: &Bound<'_, PyAny>) -> PyResult<[Rotor; 4]> {
     for (i, (item, o)) in items.iter().zip(out.iter_mut()).enumerate() {
         let d = item.cast::<PyMapping>().map_err(|_| {
             PyTypeError::new_err(format!(
-                "rotors[{i}] must be a mapping with keys x, y, ccw, ct, cq, got {}",
+                "rotors[{i}] must be a mapping with keys {KEYS_IN_WORDS}, got {}",
                 type_name(item)
             ))
         })?;
         for k in d.keys()?.iter() {
-            let known = k
-                .extract::<String>()
-                .is_ok_and(|s| ROTOR_KEYS.contains(&s.as_str()));
+            let known = k.extract::<String>().is_ok_and(|s| {
+                ROTOR_KEYS.contains(&s.as_str()) || OPTIONAL_KEYS.contains(&s.as_str())
+            });
             if !known {
                 return Err(PyTypeError::new_err(format!(
-                    "rotors[{i}]: unknown key {}; the keys are x, y, ccw, ct, cq",
+                    "rotors[{i}]: unknown key {}; the keys are {KEYS_IN_WORDS}",
                     k.repr().map(|r| r.to_string()).unwrap_or_default()
                 )));
             }
@@ -123,22 +123,40 @@ fn rotors_arg(obj: &Bound<'_, PyAny>) -> PyResult<[Rotor; 4]> {
                 d.get_item(k)
             } else {
                 Err(PyTypeError::new_err(format!(
-                    "rotors[{i}] needs {k:?} (keys x, y, ccw, ct, cq)"
+                    "rotors[{i}] needs {k:?} (keys {KEYS_IN_WORDS})"
                 )))
+            }
+        };
+        // Absent or None: z in the centre of mass's plane, the radius not known.
+        let optional = |k: &str| -> PyResult<f64> {
+            match d.contains(k)? {
+                true => {
+                    let v = d.get_item(k)?;
+                    if v.is_none() {
+                        Ok(0.0)
+                    } else {
+                        real(&v, &format!("rotors[{i}].{k}"))
+                    }
+                }
+                false => Ok(0.0),
             }
         };
         *o = Rotor {
             x: real(&get("x")?, &format!("rotors[{i}].x"))?,
             y: real(&get("y")?, &format!("rotors[{i}].y"))?,
+            z: optional("z")?,
             ccw: boolean(&get("ccw")?, &format!("rotors[{i}].ccw"))?,
             ct: real(&get("ct")?, &format!("rotors[{i}].ct"))?,
             cq: real(&get("cq")?, &format!("rotors[{i}].cq"))?,
+            radius: optional("radius")?,
         };
     }
     Ok(out)
 }
 
 const ROTOR_KEYS: [&str; 5] = ["x", "y", "ccw", "ct", "cq"];
+const OPTIONAL_KEYS: [&str; 2] = ["z", "radius"];
+const KEYS_IN_WORDS: &str = "x, y, ccw, ct, cq and optionally z, radius";
 
 fn rotor_dicts<'py>(py: Python<'py>, v: &arc_core::Vehicle) -> PyResult<Vec<Bound<'py, PyDict>>> {
     v.rotors()
@@ -147,12 +165,36 @@ fn rotor_dicts<'py>(py: Python<'py>, v: &arc_core::Vehicle) -> PyResult<Vec<Boun
             let d = PyDict::new(py);
             d.set_item("x", r.x)?;
             d.set_item("y", r.y)?;
+            d.set_item("z", r.z)?;
             d.set_item("ccw", r.ccw)?;
             d.set_item("ct", r.ct)?;
             d.set_item("cq", r.cq)?;
+            d.set_item("radius", known(r.radius))?;
             Ok(d)
         })
         .collect()
+}
+
+/// A radius as Python has it: None when not known (0).
+fn known(radius: f64) -> Option<f64> {
+    (radius > 0.0).then_some(radius)
+}
+
+/// The four rotors' common value of `f`, if they share one.
+fn common(v: &arc_core::Vehicle, f: fn(&Rotor) -> f64) -> Option<f64> {
+    let [a, rest @ ..] = v.rotors();
+    let first = f(a);
+    rest.iter()
+        .all(|r| f(r).to_bits() == first.to_bits())
+        .then_some(first)
+}
+
+/// The rotors' common hub height and radius (0 where they differ).
+fn common_plane(v: &arc_core::Vehicle) -> (f64, f64) {
+    (
+        common(v, |r| r.z).unwrap_or(0.0),
+        common(v, |r| r.radius).unwrap_or(0.0),
+    )
 }
 
 fn matrix4<'py>(py: Python<'py>, m: [[f64; 4]; 4]) -> Bound<'py, PyArray2<f64>> {
@@ -161,18 +203,23 @@ fn matrix4<'py>(py: Python<'py>, m: [[f64; 4]; 4]) -> Bound<'py, PyArray2<f64>> 
     PyArray2::from_vec2(py, &rows).expect("4x4")
 }
 
-/// The vehicle from either four equal rotors in a layout or the rotors one by one.
+/// Four equal rotors: layout, ct, cq, arm and their (hub height, radius).
+type EqualRotors = (Layout, f64, f64, f64, (f64, f64));
+
+/// The vehicle from either four equal rotors in a layout, with their common hub height and
+/// radius, or the rotors one by one.
 #[allow(clippy::too_many_arguments)]
 fn build(
     mass: f64,
     inertia: nalgebra::Matrix3<f64>,
     g: f64,
-    uniform: Option<(Layout, f64, f64, f64)>,
+    uniform: Option<EqualRotors>,
     rotors: Option<[Rotor; 4]>,
 ) -> PyResult<PyVehicle> {
     let v = match (uniform, rotors) {
-        (Some((l, ct, cq, arm)), None) => {
+        (Some((l, ct, cq, arm, (z, radius))), None) => {
             arc_core::Vehicle::with_layout(l, mass, inertia, ct, cq, arm, g)
+                .and_then(|v| v.with_rotor_plane(z, radius))
         }
         (None, Some(r)) => arc_core::Vehicle::from_rotors(mass, inertia, r, g),
         _ => {
@@ -182,6 +229,17 @@ fn build(
         }
     };
     checked(v.map_err(param)?)
+}
+
+/// rotor_radius and rotor_height are the layout's: with rotors each rotor gives its own.
+fn refuse_plane_with_rotors(radius: Option<f64>, height: Option<f64>) -> PyResult<()> {
+    if radius.is_some() || height.is_some() {
+        return Err(PyTypeError::new_err(
+            "rotor_radius and rotor_height are for four equal rotors (ct, cq, arm); with rotors \
+             give each rotor's radius and z",
+        ));
+    }
+    Ok(())
 }
 
 /// What `__reduce__` returns to rebuild through `copyreg.__newobj_ex__`: the function and its
@@ -202,7 +260,7 @@ pub struct PyVehicle {
 #[pymethods]
 impl PyVehicle {
     #[new]
-    #[pyo3(signature = (*, mass, inertia, ct = None, cq = None, arm = None, g = 9.81, layout = None, rotors = None))]
+    #[pyo3(signature = (*, mass, inertia, ct = None, cq = None, arm = None, g = 9.81, layout = None, rotors = None, rotor_radius = None, rotor_height = None))]
     #[allow(clippy::too_many_arguments)]
     fn new(
         #[pyo3(from_py_with = arg_mass)] mass: f64,
@@ -213,6 +271,8 @@ impl PyVehicle {
         #[pyo3(from_py_with = arg_g)] g: f64,
         layout: Option<&Bound<'_, PyAny>>,
         rotors: Option<&Bound<'_, PyAny>>,
+        #[pyo3(from_py_with = opt_rotor_radius)] rotor_radius: Option<f64>,
+        #[pyo3(from_py_with = opt_rotor_height)] rotor_height: Option<f64>,
     ) -> PyResult<Self> {
         let i = matrix3(inertia, "inertia")?;
         let layout = match layout {
@@ -226,6 +286,7 @@ impl PyVehicle {
                         "give either rotors or ct, cq, arm and layout, not both",
                     ));
                 }
+                refuse_plane_with_rotors(rotor_radius, rotor_height)?;
                 build(mass, i, g, None, Some(rotors_arg(r)?))
             }
             _ => match (ct, cq, arm) {
@@ -233,7 +294,13 @@ impl PyVehicle {
                     mass,
                     i,
                     g,
-                    Some((layout.unwrap_or(Layout::Plus), ct, cq, arm)),
+                    Some((
+                        layout.unwrap_or(Layout::Plus),
+                        ct,
+                        cq,
+                        arm,
+                        (rotor_height.unwrap_or(0.0), rotor_radius.unwrap_or(0.0)),
+                    )),
                     None,
                 ),
                 _ => Err(PyTypeError::new_err(
@@ -303,8 +370,10 @@ impl PyVehicle {
 
     /// A copy with some parameters changed (keyword arguments as in the constructor). Giving
     /// rotors replaces the layout; giving ct, cq, arm or layout on a vehicle whose rotors differ
-    /// needs all of ct, cq and arm.
-    #[pyo3(signature = (*, mass = None, inertia = None, ct = None, cq = None, arm = None, g = None, layout = None, rotors = None))]
+    /// needs all of ct, cq and arm. rotor_radius and rotor_height set every rotor's; the rotors'
+    /// radius and height are kept otherwise (made equal from rotors whose radii or heights
+    /// differ, the equal rotors have none known, 0, unless given).
+    #[pyo3(signature = (*, mass = None, inertia = None, ct = None, cq = None, arm = None, g = None, layout = None, rotors = None, rotor_radius = None, rotor_height = None))]
     #[allow(clippy::too_many_arguments)]
     fn replace(
         &self,
@@ -316,6 +385,8 @@ impl PyVehicle {
         #[pyo3(from_py_with = opt_g)] g: Option<f64>,
         layout: Option<&Bound<'_, PyAny>>,
         rotors: Option<&Bound<'_, PyAny>>,
+        #[pyo3(from_py_with = opt_rotor_radius)] rotor_radius: Option<f64>,
+        #[pyo3(from_py_with = opt_rotor_height)] rotor_height: Option<f64>,
     ) -> PyResult<Self> {
         let v = &self.inner;
         let i = match inertia {
@@ -333,9 +404,14 @@ impl PyVehicle {
                     "give either rotors or ct, cq, arm and layout, not both",
                 ));
             }
+            refuse_plane_with_rotors(rotor_radius, rotor_height)?;
             return build(m, i, g, None, Some(rotors_arg(r)?));
         }
         let changes_rotors = ct.is_some() || cq.is_some() || arm.is_some() || layout.is_some();
+        // The rotors' plane is kept unless given (equal rotors made from unequal ones keep
+        // theirs only if the four agree).
+        let (z0, r0) = common_plane(v);
+        let plane = (rotor_height.unwrap_or(z0), rotor_radius.unwrap_or(r0));
         match (v.uniform(), changes_rotors) {
             (Some(u), _) => build(
                 m,
@@ -346,16 +422,24 @@ impl PyVehicle {
                     ct.unwrap_or(u.ct),
                     cq.unwrap_or(u.cq),
                     arm.unwrap_or(u.arm),
+                    plane,
                 )),
                 None,
             ),
-            (None, false) => build(m, i, g, None, Some(*v.rotors())),
+            (None, false) => {
+                let mut rotors = *v.rotors();
+                for r in &mut rotors {
+                    r.z = rotor_height.unwrap_or(r.z);
+                    r.radius = rotor_radius.unwrap_or(r.radius);
+                }
+                build(m, i, g, None, Some(rotors))
+            }
             (None, true) => match (ct, cq, arm) {
                 (Some(ct), Some(cq), Some(arm)) => build(
                     m,
                     i,
                     g,
-                    Some((layout.unwrap_or(Layout::Plus), ct, cq, arm)),
+                    Some((layout.unwrap_or(Layout::Plus), ct, cq, arm, plane)),
                     None,
                 ),
                 _ => Err(PyTypeError::new_err(
@@ -402,7 +486,19 @@ impl PyVehicle {
     fn layout(&self) -> Option<&'static str> {
         self.inner.uniform().map(|u| u.layout.name())
     }
-    /// The four rotors: dicts with x, y (m, x forward, y left), ccw, ct (N), cq (N m).
+    /// Every rotor's radius (m) if the four have one and it is known, else None.
+    #[getter]
+    fn rotor_radius(&self) -> Option<f64> {
+        common(&self.inner, |r| r.radius).and_then(known)
+    }
+    /// Every rotor's hub height above the centre of mass along body z (m) if the four share
+    /// one, else None.
+    #[getter]
+    fn rotor_height(&self) -> Option<f64> {
+        common(&self.inner, |r| r.z)
+    }
+    /// The four rotors: dicts with x, y, z (m, x forward, y left, z up), ccw, ct (N), cq (N m),
+    /// radius (m, None when not known).
     #[getter]
     fn rotors<'py>(&self, py: Python<'py>) -> PyResult<Vec<Bound<'py, PyDict>>> {
         rotor_dicts(py, &self.inner)
@@ -460,6 +556,9 @@ impl PyVehicle {
                 kwargs.set_item("cq", u.cq)?;
                 kwargs.set_item("arm", u.arm)?;
                 kwargs.set_item("layout", u.layout.name())?;
+                let (z, r) = common_plane(&v);
+                kwargs.set_item("rotor_height", z)?;
+                kwargs.set_item("rotor_radius", r)?;
             }
             None => kwargs.set_item("rotors", rotor_dicts(py, &v)?)?,
         }
@@ -474,12 +573,20 @@ impl PyVehicle {
     fn __repr__(&self) -> String {
         let v = &self.inner;
         let i = v.inertia();
+        let (z, radius) = common_plane(v);
+        let mut plane = String::new();
+        if radius > 0.0 {
+            plane += &format!(", rotor_radius={radius}");
+        }
+        if z != 0.0 {
+            plane += &format!(", rotor_height={z}");
+        }
         let rotors = match v.uniform() {
             Some(u) if u.layout == Layout::Plus => {
-                format!("ct={}, cq={}, arm={}", u.ct, u.cq, u.arm)
+                format!("ct={}, cq={}, arm={}{plane}", u.ct, u.cq, u.arm)
             }
             Some(u) => format!(
-                "ct={}, cq={}, arm={}, layout='{}'",
+                "ct={}, cq={}, arm={}, layout='{}'{plane}",
                 u.ct,
                 u.cq,
                 u.arm,
@@ -490,10 +597,15 @@ impl PyVehicle {
                     .rotors()
                     .iter()
                     .map(|r| {
+                        let radius = match known(r.radius) {
+                            Some(v) => format!("{v}"),
+                            None => "None".to_string(),
+                        };
                         format!(
-                            "{{'x': {}, 'y': {}, 'ccw': {}, 'ct': {}, 'cq': {}}}",
+                            "{{'x': {}, 'y': {}, 'z': {}, 'ccw': {}, 'ct': {}, 'cq': {}, 'radius': {radius}}}",
                             r.x,
                             r.y,
+                            r.z,
                             if r.ccw { "True" } else { "False" },
                             r.ct,
                             r.cq

@@ -265,6 +265,7 @@ mod tests {
             ccw,
             ct: 6.1,
             cq: 0.09,
+            ..Default::default()
         };
         let rotors = [
             r(0.11, -0.09, true),

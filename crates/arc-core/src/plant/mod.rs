@@ -20,7 +20,7 @@ use crate::error::{finite, positive, Error};
 use crate::math::sin_cos;
 use crate::state::{State, P, PHI, PSI, Q, R, THETA, VX, VY, VZ, X, Y, Z};
 use crate::vehicle::Vehicle;
-use aero::Aero;
+use aero::{Aero, GroundEffectConfig};
 use cable::{Cable, Load, LoadSample};
 use payload::Payload;
 use rotors::{clip_commands, wrench, Wrench};
@@ -241,9 +241,13 @@ impl Plant {
         self.aero
     }
 
-    /// Model ground effect and drag (each None: off, the paper's plant). Validated.
+    /// Model ground effect and drag (each None: off, the paper's plant). Validated; ground
+    /// effect needs every rotor's radius ([`GroundEffectConfig::check_rotors`]).
     pub fn set_aero(&mut self, aero: Aero) -> Result<(), Error> {
         aero.validate()?;
+        if aero.ground_effect.is_some() {
+            GroundEffectConfig::check_rotors(self.vehicle.rotors())?;
+        }
         self.aero = aero;
         self.air_on = aero.any();
         Ok(())
@@ -668,13 +672,10 @@ impl Plant {
             let scaled;
             let wr = match (&self.aero.ground_effect, self.ground) {
                 (Some(ge), true) => {
-                    // The rotor plane's height above the floor: z + floor_depth + (R e3)_z h_r.
-                    let [(_, cf), (_, ct), _] = tr;
-                    let k = ge.ratio(s[Z] + self.floor_depth + cf * ct * ge.rotor_height);
-                    scaled = Wrench {
-                        thrust: wr.thrust * k,
-                        torque: Vector3::new(wr.torque.x * k, wr.torque.y * k, wr.torque.z),
-                    };
+                    // Each hub's height above the floor: z + floor_depth + (R r_i)_z.
+                    let [(sf, cf), (st, ct), _] = tr;
+                    let row3 = [-cf * st, sf, cf * ct];
+                    scaled = self.in_ground_effect(ge, wr, w, s[Z] + self.floor_depth, row3);
                     &scaled
                 }
                 _ => wr,
@@ -683,12 +684,7 @@ impl Plant {
             if let Some(dc) = &self.aero.drag {
                 let v = Vector3::new(s[VX], s[VY], s[VZ]);
                 let om = Vector3::new(s[P], s[Q], s[R]);
-                let h = self
-                    .aero
-                    .ground_effect
-                    .map(|g| g.rotor_height)
-                    .unwrap_or(0.0);
-                let arms = aero::rotor_arms(self.vehicle.rotors(), h);
+                let arms = aero::rotor_arms(self.vehicle.rotors());
                 let (fb, mb) = dc.wrench(rot.transpose() * (v - self.air), om, w, &arms);
                 let f = rot * fb * (1.0 / self.mass);
                 let wd = self.inertia_inv * mb;
@@ -790,13 +786,40 @@ impl Plant {
         }
     }
 
+    /// The rotors' wrench `wr` (for the clipped speeds `w`) with each rotor's thrust scaled by
+    /// its ground-effect ratio, its hub `base + row3 · r_i` above the floor
+    /// ([`GroundEffectConfig::ratios`]); the reaction torques (yaw) are not scaled.
+    fn in_ground_effect(
+        &self,
+        ge: &GroundEffectConfig,
+        wr: &Wrench,
+        w: &Commands,
+        base: f64,
+        row3: [f64; 3],
+    ) -> Wrench {
+        let k = ge.ratios(self.vehicle.rotors(), base, row3);
+        let w2k = [
+            w[0] * w[0] * k[0],
+            w[1] * w[1] * k[1],
+            w[2] * w[2] * k[2],
+            w[3] * w[3] * k[3],
+        ];
+        let g = wrench(&self.vehicle, &w2k, &self.efficiency);
+        Wrench {
+            thrust: g.thrust,
+            torque: Vector3::new(g.torque.x, g.torque.y, wr.torque.z),
+        }
+    }
+
     /// `n` RK4 sub-steps of the vehicle and the load over dt, with the floor rules.
     fn step_ext(&self, s: &State, wr: &Wrench, w: &Commands, dt: f64, n: u32) -> Ext {
         let h = dt / n as f64;
         let mut thrust = wr.thrust;
         if let (Some(ge), true) = (&self.aero.ground_effect, self.ground) {
-            // Resting level at z = 0: the rotor plane floor_depth + h_r above the floor.
-            thrust *= ge.ratio(self.floor_depth + ge.rotor_height);
+            // Resting level at z = 0: each hub floor_depth + z_i above the floor.
+            thrust = self
+                .in_ground_effect(ge, wr, w, self.floor_depth, [0.0, 0.0, 1.0])
+                .thrust;
         }
         let lift = thrust + self.disturbance.force.z + self.wind.force.z;
         let g = self.vehicle.g();

@@ -87,6 +87,7 @@ mod tests {
                 ccw: true,
                 ct: 11.0,
                 cq: 0.35,
+                ..Default::default()
             },
             crate::airframe::Rotor {
                 x: -0.18,
@@ -94,6 +95,7 @@ mod tests {
                 ccw: true,
                 ct: 12.5,
                 cq: 0.41,
+                ..Default::default()
             },
             crate::airframe::Rotor {
                 x: 0.15,
@@ -101,6 +103,7 @@ mod tests {
                 ccw: false,
                 ct: 10.2,
                 cq: 0.38,
+                ..Default::default()
             },
             crate::airframe::Rotor {
                 x: -0.2,
@@ -108,6 +111,7 @@ mod tests {
                 ccw: false,
                 ct: 12.0,
                 cq: 0.4,
+                ..Default::default()
             },
         ];
         let v = Vehicle::from_rotors(1.5, Vehicle::qball2().inertia(), rotors, 9.81).unwrap();

@@ -353,8 +353,8 @@ fn with_aero(ge: bool, drag: bool) -> Plant {
 #[test]
 fn ground_effect_scales_the_thrust_by_cheeseman_bennett() {
     // Level at height z: z̈ = k(h) F/M − g with h = z + floor_depth the rotor plane's height
-    // over the floor and k = 1/(1 − (R/4h)²), R = 0.127 m; the roll and pitch torques scale
-    // alike, the yaw reaction does not.
+    // over the floor and k = 1/(1 − (R/4h)²), R = 0.127 m the QBall2's rotors'; level, every
+    // rotor has the same k, so the roll and pitch torques scale alike; the yaw reaction does not.
     let p = with_aero(true, false);
     let bare = Plant::new(QB(), 1).unwrap();
     let w = [0.6, 0.62, 0.58, 0.6];
@@ -374,6 +374,76 @@ fn ground_effect_scales_the_thrust_by_cheeseman_bennett() {
     off.set_ground(false);
     let s = [0.0; 12];
     assert_eq!(off.derivative(&s, &w), bare.derivative(&s, &w));
+}
+
+#[test]
+fn ground_effect_takes_each_rotor_at_its_own_height() {
+    // Rolled by φ near the floor: rotor 4 (right, y = −d) is d sin φ nearer the floor than
+    // rotor 3, so it pulls harder and the roll moment is d (k4 T4 − k3 T3)·(−1) more than
+    // without the floor's help: a moment that rolls the vehicle back level. Against the per
+    // rotor sum written out.
+    let p = with_aero(true, false);
+    let bare = Plant::new(QB(), 1).unwrap();
+    let w = [0.6; 4];
+    let mut s = [0.0; 12];
+    s[Z] = 0.05;
+    s[PHI] = 0.2;
+    let d = p.derivative(&s, &w).unwrap();
+    let d0 = bare.derivative(&s, &w).unwrap();
+    let ge = aero::GroundEffectConfig::default();
+    let (sf, cf) = (0.2f64.sin(), 0.2f64.cos());
+    let base = 0.05 + 0.15;
+    let k = |y: f64| ge.ratio(base + sf * y, 0.127);
+    let t = QB().ct() * 0.36;
+    let tau_x = 0.2 * t * k(0.2) - 0.2 * t * k(-0.2);
+    let roll_acc = tau_x / QB().inertia().m11;
+    assert!(
+        tau_x < 0.0 && (d[P] - d0[P] - roll_acc).abs() < 1e-12,
+        "{}",
+        d[P]
+    );
+    let lift = t * (2.0 * k(0.0) + k(0.2) + k(-0.2));
+    assert!(((d[VZ] - d0[VZ]) - (lift - 4.0 * t) * cf / QB().mass()).abs() < 1e-12);
+    // Higher rotor planes feel less of it.
+    let mut high = Plant::new(QB().with_rotor_plane(0.1, 0.127).unwrap(), 1).unwrap();
+    high.set_aero(p.aero()).unwrap();
+    assert!(high.derivative(&s, &w).unwrap()[VZ] < d[VZ]);
+}
+
+#[test]
+fn ground_effect_refuses_a_vehicle_without_rotor_radii() {
+    let v = QB().with_rotor_plane(0.0, 0.0).unwrap();
+    let mut p = Plant::new(v, 1).unwrap();
+    let on = aero::Aero {
+        ground_effect: Some(aero::GroundEffectConfig::default()),
+        drag: None,
+    };
+    assert!(matches!(
+        p.set_aero(on),
+        Err(Error::NotPositive { field, value }) if field.starts_with("rotors[0].radius") && value == 0.0
+    ));
+    assert_eq!(p.aero(), aero::Aero::default());
+    // Drag alone does not need them.
+    p.set_aero(aero::Aero {
+        ground_effect: None,
+        drag: Some(aero::DragConfig::default()),
+    })
+    .unwrap();
+    // Nor a vehicle's rotor plane out of its range.
+    assert!(matches!(
+        QB().with_rotor_plane(0.0, -0.1),
+        Err(Error::Negative {
+            field: "rotor_radius",
+            ..
+        })
+    ));
+    assert!(matches!(
+        QB().with_rotor_plane(f64::NAN, 0.1),
+        Err(Error::NotFinite {
+            field: "rotor_height",
+            ..
+        })
+    ));
 }
 
 #[test]
@@ -427,7 +497,7 @@ fn drag_opposes_the_air_velocity_in_the_plant() {
         rot.transpose() * air,
         Vector3::zeros(),
         &w,
-        &aero::rotor_arms(QB().rotors(), 0.0),
+        &aero::rotor_arms(QB().rotors()),
     );
     assert!((acc - rot * fb / QB().mass()).norm() < 1e-14);
     assert!(windy.set_air_velocity([f64::NAN, 0.0, 0.0]).is_err());

@@ -317,6 +317,16 @@ fn trajectory(obj: &Bound<'_, PyAny>) -> PyResult<Vec<ReferenceSample>> {
 pub fn aero_config(d: &Bound<'_, PyDict>) -> PyResult<Aero> {
     let mut aero = Aero::default();
     if let Some(g) = optional_dict(d, "ground_effect")? {
+        for key in MOVED_TO_VEHICLE {
+            if g.contains(key)? {
+                return Err(ParameterError::new_err(format!(
+                    "ground_effect.{key}: the rotors' radius and height are the vehicle's now: \
+                     Vehicle(..., {key}=...) for four equal rotors, or each rotor's {} in \
+                     rotors (a scenario file's [vehicle] {key})",
+                    if key == "rotor_radius" { "radius" } else { "z" }
+                )));
+            }
+        }
         let mut c = GroundEffectConfig::default();
         let at = |e: PyErr| within("ground_effect", e);
         read_table(&g, "ground_effect", &mut c, GroundEffectConfig::param_mut).map_err(at)?;
@@ -332,6 +342,9 @@ pub fn aero_config(d: &Bound<'_, PyDict>) -> PyResult<Aero> {
     }
     Ok(aero)
 }
+
+/// Keys ground effect had before each rotor's radius and height were the vehicle's.
+const MOVED_TO_VEHICLE: [&str; 2] = ["rotor_radius", "rotor_height"];
 
 /// Default ground-effect parameters, as a dict.
 #[pyfunction]
