@@ -69,9 +69,30 @@ def test_px4_topics_are_in_ned_and_frd(flight, read):
     np.testing.assert_array_equal(sp["z"], f32(-ref[:, 2, 0]))
     np.testing.assert_array_equal(sp["yaw"], f32(-ref[:, 3, 0]))
     np.testing.assert_array_equal(sp["acceleration[1]"], f32(-ref[:, 1, 2]))
+    # The QBall2's plus fits no quad X: the thrusts w² in its own rotor order, and so it says.
     for i in range(4):
-        np.testing.assert_array_equal(_field(read, "actuator_motors", f"control[{i}]"), f32(flight.w[:, i]))
+        np.testing.assert_array_equal(_field(read, "actuator_motors", f"control[{i}]"), f32(flight.w[:, i] ** 2))
     assert np.isnan(_field(read, "actuator_motors", "control[4]")).all()
+    assert "rotor order" in read.msg_info_dict["quadarc_actuator_motors"]
+
+
+def test_actuator_motors_are_in_px4s_motor_order(tmp_path):
+    # The Hummingbird in RotorPy's order (r1 front left CW, r2 front right CCW, r3 back right CW,
+    # r4 back left CCW) on PX4's quad X (1 front right CCW, 2 back left CCW, 3 front left CW,
+    # 4 back right CW): motor 1 is rotor 2, motor 2 rotor 4, motor 3 rotor 1, motor 4 rotor 3.
+    v = quadarc.Vehicle.hummingbird()
+    sc = scenarios.for_vehicle("paper-simulation", v).replace(duration=0.5, events=())
+    r = quadarc.simulate(sc, record_every=10, warn=False)
+    u = pyulog.ULog(str(r.to_ulog(tmp_path / "hb.ulg")))
+    for motor, rotor in enumerate((1, 3, 0, 2)):
+        np.testing.assert_array_equal(_field(u, "actuator_motors", f"control[{motor}]"),
+                                      np.asarray(r.w[:, rotor] ** 2, dtype=np.float32))
+    assert u.msg_info_dict["quadarc_actuator_motors"] == (
+        "normalised thrust w² per motor, in PX4's quad X: motors 1..4 are the vehicle's rotors [2, 4, 1, 3]")
+    # PX4's own mapping of the same commands, sample by sample.
+    w = r.w[-1]
+    np.testing.assert_allclose(quadarc.autopilot.px4_actuator_motors(w, (1, 3, 0, 2)),
+                               [_field(u, "actuator_motors", f"control[{m}]")[-1] for m in range(4)], rtol=1e-7)
 
 
 def test_the_attitude_quaternion_is_scipys(flight, read):

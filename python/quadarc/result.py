@@ -197,14 +197,15 @@ class FlightResult:
         return atomic_write(Path(path), lambda fh: frame.to_csv(fh, float_format="%.17g"))
 
     def to_ulog(self, path: str | Path) -> Path:
-        """The flight as a PX4 ULog file (quadarc.ulog: PX4's topics in NED and FRD, every log
-        array as a quadarc_<name> topic, the metrics and events as info and logged messages),
+        """The flight as a PX4 ULog file (quadarc.ulog: PX4's topics in NED and FRD, the motors
+        in PX4's order when the scenario's vehicle fits its quad X, every log array as a
+        quadarc_<name> topic, the metrics and events as info and logged messages),
         for pyulog, PlotJuggler and PX4 Flight Review; written atomically. Returns the path."""
         log = self._need_log()
         for k in ("t", "state", "reference", "w"):
             self._field(k)
         return ulog.write_ulog(path, log, info={**self.info, "version": _core.__version__}, metrics=self.metrics,
-                               name=self.name)
+                               name=self.name, vehicle=None if self.scenario is None else self.scenario.vehicle)
 
     def decimated(self, every: int) -> "FlightResult":
         """The same flight with every ``every``-th logged sample (the first included): a smaller

@@ -5,8 +5,10 @@ Topics named and laid out like PX4's own where one fits, in PX4's frames and flo
 them: ``vehicle_local_position`` (x, y, z, vx, vy, vz in NED), ``vehicle_attitude`` (the
 quaternion q = [w, x, y, z] from the FRD body frame to NED), ``vehicle_angular_velocity`` (body
 rates in FRD), ``vehicle_local_position_setpoint`` (the filtered reference in NED: position,
-velocity, acceleration, yaw) and ``actuator_motors`` (the rotor commands w in ``control[0..3]``,
-the rest NaN as PX4 leaves unused motors); for the PX4 baseline also ``hover_thrust_estimate``
+velocity, acceleration, yaw) and ``actuator_motors`` (PX4's normalised thrust per motor, w² of the
+rotor behind it, in ``control[0..3]``: in PX4's quad X motor order when the vehicle's rotors fit
+it (quadarc.autopilot.motor_order), else in quadarc's rotor order, which the info message
+``quadarc_actuator_motors`` says; the rest NaN as PX4 leaves unused motors); for the PX4 baseline also ``hover_thrust_estimate``
 (hover_thrust, hover_thrust_var, accel_innov_test_ratio, valid). quadarc's world is z up with the body's z up; the
 world is read as x north, y west, so NED = (x, −y, −z) and FRD = (x, −y, −z) in the body, and
 the attitude is D·R·D with D = diag(1, −1, −1).
@@ -28,10 +30,12 @@ from typing import Any, Mapping, Sequence
 
 import numpy as np
 
+from quadarc import autopilot
+from quadarc._core import Vehicle
 from quadarc._files import atomic_write
 from quadarc._json import to_json
 
-__all__ = ["write_ulog", "px4_topics", "MAGIC"]
+__all__ = ["write_ulog", "px4_topics", "motor_order", "MAGIC"]
 
 #: The file magic: "ULog", 0x01, 0x12, 0x35, then the format version.
 MAGIC = b"ULog\x01\x12\x35"
@@ -92,15 +96,31 @@ def rotation(euler: np.ndarray) -> np.ndarray:
 Field = tuple[str, str, int]  # (C type, name, count: 1 for a scalar)
 
 
-def px4_topics(log: Mapping[str, np.ndarray]) -> list[tuple[str, list[Field], dict[str, np.ndarray]]]:
-    """PX4's topics from a quadarc log: (name, fields after the timestamp, values by field)."""
+def motor_order(vehicle: Vehicle | None) -> tuple[tuple[int, int, int, int], str]:
+    """The rotor behind each of ``actuator_motors``' first four motors, and the order in words:
+    PX4's quad X when ``vehicle``'s rotors fit it, else quadarc's rotor order (a plus layout, an
+    odd geometry, or no vehicle known)."""
+    if vehicle is not None:
+        try:
+            order = autopilot.motor_order("quad_x", vehicle=vehicle)
+        except ValueError:
+            return (0, 1, 2, 3), "quadarc's rotor order: the vehicle's rotors fit no PX4 quad X"
+        return order, f"PX4's quad X: motors 1..4 are the vehicle's rotors {[i + 1 for i in order]}"
+    return (0, 1, 2, 3), "quadarc's rotor order: no vehicle known"
+
+
+def px4_topics(log: Mapping[str, np.ndarray], vehicle: Vehicle | None = None
+               ) -> list[tuple[str, list[Field], dict[str, np.ndarray]]]:
+    """PX4's topics from a quadarc log: (name, fields after the timestamp, values by field);
+    ``vehicle`` (the flight's) for the motor order of ``actuator_motors``."""
     s = log["state"]
     ned = lambda a: a * _D  # noqa: E731 - world or body vectors, z up → NED / FRD
     r = rotation(s[:, 6:9])
     q = _quaternion(_D[None, :, None] * r * _D[None, None, :])
     ref = log["reference"]
     motors = np.full((len(s), 12), np.nan)
-    motors[:, :4] = log["w"]
+    # PX4's control allocation gives each motor its thrust over the most it makes, cT w²/cT.
+    motors[:, :4] = np.asarray(log["w"], dtype=np.float64)[:, list(motor_order(vehicle)[0])] ** 2
     return [
         ("vehicle_local_position", [("float", "x", 1), ("float", "y", 1), ("float", "z", 1), ("float", "vx", 1),
                                     ("float", "vy", 1), ("float", "vz", 1)],
@@ -152,16 +172,17 @@ def _format(name: str, fields: Sequence[Field]) -> str:
 
 
 def write_ulog(path: str | Path, log: Mapping[str, np.ndarray], *, info: Mapping[str, Any],
-               metrics: Mapping[str, Any], name: str) -> Path:
+               metrics: Mapping[str, Any], name: str, vehicle: Vehicle | None = None) -> Path:
     """Write ``log`` (a FlightResult's arrays) as a ULog file at ``path``, atomically (a
-    temporary file renamed over it). Returns the path."""
+    temporary file renamed over it); ``vehicle``, the flight's, orders ``actuator_motors``.
+    Returns the path."""
     t = np.asarray(log["t"], dtype=np.float64)
     if t.ndim != 1 or len(t) == 0:
         raise ValueError("the log has no samples to write")
     if not np.all(np.isfinite(t)) or np.any(t < 0) or np.any(np.diff(t) <= 0):
         raise ValueError("the log's times must be finite, non-negative and increasing")
     stamps = np.rint(t * 1e6).astype(np.uint64)
-    topics = px4_topics(log) + _own_topics(log)
+    topics = px4_topics(log, vehicle) + _own_topics(log)
     n = len(t)
 
     head = [MAGIC + bytes([VERSION]) + struct.pack("<Q", 0)]
@@ -171,7 +192,9 @@ def write_ulog(path: str | Path, log: Mapping[str, np.ndarray], *, info: Mapping
                        ("quadarc_scenario", name), ("quadarc_controller", str(info.get("controller", ""))),
                        ("quadarc_description", str(info.get("description", ""))),
                        ("quadarc_dt", repr(float(info.get("dt", float("nan"))))),
-                       ("quadarc_metrics", json.dumps(to_json(metrics), sort_keys=True))):
+                       ("quadarc_metrics", json.dumps(to_json(metrics), sort_keys=True)),
+                       ("quadarc_actuator_motors", "normalised thrust w² per motor, in "
+                        + motor_order(vehicle)[1])):
         head.append(_info(key, value))
     for topic, fields, _ in topics:
         head.append(_msg("F", _format(topic, fields).encode()))
